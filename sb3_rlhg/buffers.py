@@ -1,0 +1,152 @@
+"""Rollout buffer that also stores what the human achieved, for RLHG."""
+
+from collections.abc import Generator
+from typing import NamedTuple
+
+import numpy as np
+import torch as th
+from gymnasium import spaces
+from stable_baselines3.common.buffers import RolloutBuffer
+
+from sb3_rlhg import gain
+
+
+class HumanSamples(NamedTuple):
+    observations: th.Tensor
+    human_returns: th.Tensor  # (batch, K) target of V_H
+    gains: th.Tensor  # (batch, K) Δ, target of V_ω where positive
+    human_present: th.Tensor  # (batch,)
+
+
+class RLHGRolloutBuffer(RolloutBuffer):
+    """
+    SB3's ``RolloutBuffer`` plus, per step, the human reward ``r^H`` (K goals), whether the
+    human was present, and the human value estimates ``V_H``, ``V_φ``, ``V_ω``.
+
+    The task part (rewards, values, GAE) is SB3's unchanged. ``compute_human_returns_and_advantage``
+    then adds the human-centred advantage to ``advantages`` (never to ``returns``: the task critic
+    keeps learning the task return).
+
+    :param n_human_goals: number of human goals K
+    :param human_gamma: discount of the human return
+    :param human_gae_lambda: lambda of the human lambda-return
+    (other parameters: see ``RolloutBuffer``)
+    """
+
+    human_rewards: np.ndarray
+    human_present: np.ndarray
+    human_values: np.ndarray
+    primitive_values: np.ndarray
+    gain_values: np.ndarray
+    human_returns: np.ndarray
+    human_advantages: np.ndarray
+    gains: np.ndarray
+    task_advantages: np.ndarray
+
+    def __init__(
+        self,
+        buffer_size: int,
+        observation_space: spaces.Space,
+        action_space: spaces.Space,
+        device: th.device | str = "auto",
+        gae_lambda: float = 1,
+        gamma: float = 0.99,
+        n_envs: int = 1,
+        n_human_goals: int = 1,
+        human_gamma: float = 0.99,
+        human_gae_lambda: float = 0.95,
+    ):
+        self.n_human_goals = n_human_goals
+        self.human_gamma = human_gamma
+        self.human_gae_lambda = human_gae_lambda
+        super().__init__(buffer_size, observation_space, action_space, device, gae_lambda, gamma, n_envs)
+
+    def reset(self) -> None:
+        per_goal = (self.buffer_size, self.n_envs, self.n_human_goals)
+        self.human_rewards = np.zeros(per_goal, dtype=np.float32)
+        self.human_present = np.zeros((self.buffer_size, self.n_envs), dtype=np.float32)
+        for name in ("human_values", "primitive_values", "gain_values", "human_returns", "human_advantages", "gains"):
+            setattr(self, name, np.zeros(per_goal, dtype=np.float32))
+        self.task_advantages = np.zeros((self.buffer_size, self.n_envs), dtype=np.float32)
+        self._human_flat = False
+        super().reset()
+
+    def add_human(self, human_reward: np.ndarray, human_present: np.ndarray) -> None:
+        """Store the human side of the step that the next ``add`` call stores (same ``pos``)."""
+        self.human_rewards[self.pos] = human_reward
+        self.human_present[self.pos] = human_present
+
+    def flat_observations(self) -> np.ndarray:
+        """All stored observations as one batch ``(buffer_size * n_envs, *obs_shape)``, before or after ``get``."""
+        if self.generator_ready:
+            return self.observations
+        return self.observations.reshape(self.buffer_size * self.n_envs, *self.obs_shape)
+
+    def set_human_values(self, human_values: np.ndarray, primitive_values: np.ndarray, gain_values: np.ndarray) -> None:
+        """Store ``V_H``, ``V_φ``, ``V_ω`` for every step, given flat ``(buffer_size * n_envs, K)`` arrays."""
+        shape = (self.buffer_size, self.n_envs, self.n_human_goals)
+        self.human_values = human_values.reshape(shape).astype(np.float32)
+        self.primitive_values = primitive_values.reshape(shape).astype(np.float32)
+        self.gain_values = gain_values.reshape(shape).astype(np.float32)
+
+    def compute_human_returns(
+        self, bootstrap_values: np.ndarray, last_bootstrap_values: np.ndarray, dones: np.ndarray
+    ) -> None:
+        """
+        ``G^H``: lambda-return on the human reward, bootstrapped with ``bootstrap_values``
+        (``V_H`` in Stage II, ``V_φ`` itself in Stage I). Truncation bootstraps must already be in
+        ``human_rewards``.
+        """
+        _, self.human_returns = gain.lambda_returns(
+            self.human_rewards,
+            bootstrap_values,
+            self.episode_starts,
+            last_bootstrap_values,
+            dones,
+            self.human_gamma,
+            self.human_gae_lambda,
+        )
+
+    def compute_human_returns_and_advantage(
+        self,
+        last_human_values: np.ndarray,
+        dones: np.ndarray,
+        human_advantage: str,
+        alpha: float,
+        goal_weights: np.ndarray,
+    ) -> None:
+        """Stage II: ``G^H``, ``Δ``, ``Â_H`` and the combined advantage. Call after ``compute_returns_and_advantage``."""
+        self.compute_human_returns(self.human_values, last_human_values, dones)
+        self.gains = gain.human_gain(self.human_returns, self.primitive_values)
+        self.human_advantages = gain.human_centred_advantage(
+            human_advantage, self.human_returns, self.human_values, self.gains, self.gain_values
+        )
+        self.task_advantages = self.advantages.copy()
+        self.advantages = gain.combined_advantage(
+            self.task_advantages, self.human_advantages, goal_weights, alpha, self.human_present
+        ).astype(np.float32)
+
+    def human_batches(self, batch_size: int | None, rng: np.random.Generator) -> Generator[HumanSamples, None, None]:
+        """
+        Minibatches for the human value module. Shuffled with the caller's own ``rng``, never
+        NumPy's global one, so that PPO's own minibatch order is the same as without RLHG.
+        """
+        if not self._human_flat:
+            for name in ("human_returns", "gains", "human_present"):
+                array = getattr(self, name)
+                setattr(self, name, array.swapaxes(0, 1).reshape(array.shape[0] * array.shape[1], *array.shape[2:]))
+            self._human_flat = True
+        observations = self.flat_observations()
+        n_samples = self.buffer_size * self.n_envs
+        batch_size = n_samples if batch_size is None else batch_size
+        # SB3's flattening (swap_and_flatten) orders samples env-major: match it for the observations.
+        order_obs = observations if self.generator_ready else self.swap_and_flatten(self.observations)
+        indices = np.arange(n_samples) if batch_size >= n_samples else rng.permutation(n_samples)
+        for start in range(0, n_samples, batch_size):
+            idx = indices[start : start + batch_size]
+            yield HumanSamples(
+                self.to_torch(order_obs[idx]),
+                self.to_torch(self.human_returns[idx]),
+                self.to_torch(self.gains[idx]),
+                self.to_torch(self.human_present[idx]),
+            )

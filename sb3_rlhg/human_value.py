@@ -1,0 +1,96 @@
+"""The human-side networks of RLHG: ``V_φ`` (primitive value), ``V_ω`` (positive gain) and ``V_H`` (human critic)."""
+
+from typing import Any
+
+import torch as th
+from gymnasium import spaces
+from stable_baselines3.common.preprocessing import get_flattened_obs_dim, preprocess_obs
+from stable_baselines3.common.torch_layers import create_mlp
+from torch import nn
+
+
+class HumanValueModule(nn.Module):
+    """
+    The three human value estimators, one output per human goal (K), with their own optimiser.
+
+    They never share parameters with the actor-critic, so that RLHG with ``alpha=0`` trains the
+    policy exactly as PPO does.
+
+    - ``V_φ(s)``: trunk + linear heads. Fit in Stage I to the human's return with the pretrained
+      agent, then frozen.
+    - ``V_ω(s) >= 0``: a small head on the frozen ``V_φ`` trunk features (stop-gradient), made
+      non-negative by a softplus; the expected *positive* human gain.
+    - ``V_H(s)``: the current-policy human critic, its own MLP; bootstraps the human return.
+
+    :param observation_space: the agent's observation space (``Box`` or ``Discrete``)
+    :param n_goals: number of human goals K
+    :param net_arch: hidden layer sizes of the ``V_φ`` trunk and of ``V_H``
+    :param gain_net_arch: hidden layer sizes of the ``V_ω`` head on the trunk features
+    :param learning_rate: Adam learning rate of the module's own optimiser
+    :param activation_fn: activation function of the hidden layers
+    :param normalize_images: whether image observations are divided by 255, as the policy does
+    """
+
+    def __init__(
+        self,
+        observation_space: spaces.Space,
+        n_goals: int,
+        net_arch: list[int] | None = None,
+        gain_net_arch: list[int] | None = None,
+        learning_rate: float = 3e-4,
+        activation_fn: type[nn.Module] = nn.Tanh,
+        normalize_images: bool = True,
+    ):
+        super().__init__()
+        if not isinstance(observation_space, (spaces.Box, spaces.Discrete, spaces.MultiDiscrete, spaces.MultiBinary)):
+            raise TypeError(
+                f"RLHG's human value module supports Box, Discrete, MultiDiscrete and MultiBinary observations, "
+                f"got {observation_space}"
+            )
+        net_arch = [64, 64] if net_arch is None else list(net_arch)
+        gain_net_arch = [64] if gain_net_arch is None else list(gain_net_arch)
+        self.observation_space = observation_space
+        self.n_goals = n_goals
+        self.normalize_images = normalize_images
+        obs_dim = get_flattened_obs_dim(observation_space)
+        trunk_dim = net_arch[-1] if net_arch else obs_dim
+
+        self.primitive_trunk = nn.Sequential(*create_mlp(obs_dim, -1, net_arch, activation_fn))
+        self.primitive_head = nn.Linear(trunk_dim, n_goals)
+        self.gain_head = nn.Sequential(*create_mlp(trunk_dim, n_goals, gain_net_arch, activation_fn))
+        # Start V_ω near zero (softplus(-2) = 0.13): the agent has shown no positive gain yet.
+        nn.init.constant_(self.gain_head[-1].bias, -2.0)
+        self.human_critic = nn.Sequential(*create_mlp(obs_dim, n_goals, net_arch, activation_fn))
+        self.optimizer = th.optim.Adam(self.parameters(), lr=learning_rate)
+
+    def _flat_obs(self, obs: th.Tensor) -> th.Tensor:
+        return preprocess_obs(obs, self.observation_space, self.normalize_images).float().reshape(len(obs), -1)
+
+    def primitive_features(self, obs: th.Tensor) -> th.Tensor:
+        return self.primitive_trunk(self._flat_obs(obs))
+
+    def primitive_value(self, obs: th.Tensor) -> th.Tensor:
+        """``V_φ(s)``, shape ``(batch, K)``."""
+        return self.primitive_head(self.primitive_features(obs))
+
+    def gain_value(self, obs: th.Tensor) -> th.Tensor:
+        """``V_ω(s) >= 0``, shape ``(batch, K)``; no gradient reaches the ``V_φ`` trunk."""
+        return nn.functional.softplus(self.gain_head(self.primitive_features(obs).detach()))
+
+    def human_value(self, obs: th.Tensor) -> th.Tensor:
+        """``V_H(s)``, shape ``(batch, K)``."""
+        return self.human_critic(self._flat_obs(obs))
+
+    def forward(self, obs: th.Tensor) -> tuple[th.Tensor, th.Tensor, th.Tensor]:
+        """All three estimates at once, sharing one pass through the trunk: ``(V_φ, V_ω, V_H)``."""
+        flat = self._flat_obs(obs)
+        features = self.primitive_trunk(flat)
+        primitive = self.primitive_head(features)
+        gain = nn.functional.softplus(self.gain_head(features.detach()))
+        return primitive, gain, self.human_critic(flat)
+
+    def primitive_parameters(self) -> list[nn.Parameter]:
+        return [*self.primitive_trunk.parameters(), *self.primitive_head.parameters()]
+
+    def constructor_kwargs(self) -> dict[str, Any]:
+        return {"n_goals": self.n_goals, "normalize_images": self.normalize_images}
