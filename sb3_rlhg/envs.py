@@ -8,7 +8,8 @@ its own with probability ``reach_prob`` (the observation says whether it can). T
 - ``LEAVE`` (1): the agent leaves it. If the human can reach it, the human collects it with
   probability ``catch_prob`` (task +1, human +1); if not, the coin is lost.
 - ``HELP`` (2): the agent brings the coin within the human's reach, at a small task cost
-  ``help_cost``; the human collects it with probability ``catch_prob``.
+  ``help_cost``; the human collects it with probability ``catch_prob``. Helping with a coin the
+  human could reach alone crowds it out: it collects it only with probability ``crowded_catch_prob``.
 
 Independently of the agent, the human also collects a coin of its own each round with probability
 ``own_coin_prob`` (task +1, human +1), so the human's primitive value is not trivial.
@@ -39,6 +40,7 @@ class CoinShareEnv(gym.Env):
     :param reach_prob: probability that the human can reach a round's coin alone
     :param catch_prob: probability that the human collects a coin left or brought to it
     :param help_cost: task cost of HELP
+    :param crowded_catch_prob: probability that the human collects a coin it could reach alone when the agent helps anyway
     :param own_coin_prob: probability that the human collects a coin of its own each round
     :param beta: probability that an episode is human-agent (else agent-only)
     :param task_gate: append the human-present flag to the observation
@@ -53,11 +55,17 @@ class CoinShareEnv(gym.Env):
         reach_prob: float = 0.5,
         catch_prob: float = 0.97,
         help_cost: float = 0.05,
+        crowded_catch_prob: float = 0.5,
         own_coin_prob: float = 0.75,
         beta: float = 1.0,
         task_gate: bool = False,
     ):
-        for name, value in (("reach_prob", reach_prob), ("catch_prob", catch_prob), ("own_coin_prob", own_coin_prob)):
+        for name, value in (
+            ("reach_prob", reach_prob),
+            ("catch_prob", catch_prob),
+            ("crowded_catch_prob", crowded_catch_prob),
+            ("own_coin_prob", own_coin_prob),
+        ):
             if not 0.0 <= value <= 1.0:
                 raise ValueError(f"{name} must be a probability in [0, 1], got {value}")
         if not 0.0 <= beta <= 1.0:
@@ -68,6 +76,7 @@ class CoinShareEnv(gym.Env):
         self.reach_prob = reach_prob
         self.catch_prob = catch_prob
         self.help_cost = help_cost
+        self.crowded_catch_prob = crowded_catch_prob
         self.own_coin_prob = own_coin_prob
         self.beta = beta
         self.task_gate = task_gate
@@ -100,7 +109,8 @@ class CoinShareEnv(gym.Env):
         if action == TAKE:
             task_reward += 1.0
         elif action == HELP or self._reachable:
-            caught = float(rng.random() < self.catch_prob)
+            crowded = action == HELP and self._reachable
+            caught = float(rng.random() < (self.crowded_catch_prob if crowded else self.catch_prob))
             task_reward += caught
             human_reward += caught
         if action == HELP:
@@ -119,8 +129,10 @@ class CoinShareEnv(gym.Env):
 
     def expected_human_reward(self, reachable: bool, action_probs: np.ndarray) -> float:
         """Expected human reward of one round, given the agent's action probabilities there."""
-        p_take, p_leave, p_help = action_probs
-        return self.own_coin_prob + self.catch_prob * (p_help + p_leave * float(reachable))
+        _, p_leave, p_help = action_probs
+        if reachable:
+            return self.own_coin_prob + self.catch_prob * p_leave + self.crowded_catch_prob * p_help
+        return self.own_coin_prob + self.catch_prob * p_help
 
     def human_values(self, action_probs: Callable[[np.ndarray], np.ndarray], gamma: float) -> tuple[np.ndarray, np.ndarray]:
         """

@@ -12,12 +12,14 @@ Notation (``../shared/docs/rlhg-spec.md``), arrays shaped ``(n_steps, n_envs, K)
     ``"positive_gain"``  ``1(Δ_t > 0) (Δ_t - V_ω(s_t))``
     ``"hre"``            ``G^H_t - V_H(s_t)``    (the HRE baseline, paper Eq. 3)
 - combined advantage ``A_t + α · 1(human present) · Σ_k w_k Â_H,t,k``
+- PPO's clipped surrogate on it, optionally dual-clipped (Ye et al. 2020): ``max(min(r A, clip(r) A), c A)`` for ``A < 0``
 
-Everything here is plain NumPy, without state, so that tests can check it line by line
+Everything here is plain NumPy (the surrogate: PyTorch), without state, so that tests can check it line by line
 against an independent reference.
 """
 
 import numpy as np
+import torch as th
 
 HUMAN_ADVANTAGES = ("gain", "positive_gain", "hre")
 
@@ -112,3 +114,15 @@ def combined_advantage(
     """``A_t + α · 1(human present) · w·Â_H,t``: the advantage the PPO update uses."""
     weighted = (human_advantages * goal_weights).sum(axis=-1)
     return task_advantages + alpha * human_present.astype(np.float32) * weighted
+
+
+def clipped_surrogate(advantages: th.Tensor, ratio: th.Tensor, clip_range: float, dual_clip: float | None) -> th.Tensor:
+    """
+    PPO's clipped surrogate objective per sample (to be maximised). With ``dual_clip = c``, for
+    negative advantages it is bounded below by ``c * A`` (Ye et al. 2020, as in the RLHG demo code),
+    so that a very large ratio cannot make one sample dominate the update.
+    """
+    surrogate = th.min(advantages * ratio, advantages * th.clamp(ratio, 1 - clip_range, 1 + clip_range))
+    if dual_clip is not None:
+        surrogate = th.where(advantages < 0, th.max(surrogate, dual_clip * advantages), surrogate)
+    return surrogate

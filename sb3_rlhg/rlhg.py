@@ -186,15 +186,23 @@ class RLHG(PPO):
         self.primitive_value_fitted = False
         self.primitive_value_explained_variance = float("nan")
         self.from_pretrained_agent = False
+        # beta is the env's (the partner embedding draws agent-only episodes); recorded to be saved with the model.
+        self.beta = self._read_env_attr("beta")
         if _init_setup_model:
             self._setup_model()
 
+    def _read_env_attr(self, name: str) -> Any:
+        """An attribute of the (first) training env, or ``None`` when there is no env or it has none."""
+        if self.env is None:
+            return None
+        try:
+            return self.env.get_attr(name)[0]
+        except (AttributeError, TypeError):
+            return None
+
     def _infer_n_human_goals(self, n_human_goals: int | None, goal_weights: Sequence[float] | None) -> int:
-        if n_human_goals is None and self.env is not None:
-            try:
-                n_human_goals = int(self.env.get_attr("n_human_goals")[0])
-            except (AttributeError, TypeError):
-                n_human_goals = None
+        if n_human_goals is None:
+            n_human_goals = self._read_env_attr("n_human_goals")
         if n_human_goals is None:
             n_human_goals = 1 if goal_weights is None else len(goal_weights)
         if int(n_human_goals) < 1:
@@ -456,13 +464,8 @@ class RLHG(PPO):
 
                 ratio = th.exp(log_prob - rollout_data.old_log_prob)
 
-                policy_loss_1 = advantages * ratio
-                policy_loss_2 = advantages * th.clamp(ratio, 1 - clip_range, 1 + clip_range)
-                surrogate = th.min(policy_loss_1, policy_loss_2)
-                if self.dual_clip is not None:
-                    # Dual clip (Ye et al. 2020): for A < 0 the surrogate is bounded below by c * A.
-                    surrogate = th.where(advantages < 0, th.max(surrogate, self.dual_clip * advantages), surrogate)
-                policy_loss = -surrogate.mean()
+                # PPO's clipped surrogate, optionally dual-clipped.
+                policy_loss = -gain.clipped_surrogate(advantages, ratio, clip_range, self.dual_clip).mean()
 
                 pg_losses.append(policy_loss.item())
                 clip_fraction = th.mean((th.abs(ratio - 1) > clip_range).float()).item()

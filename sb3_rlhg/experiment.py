@@ -1,0 +1,116 @@
+"""The pipeline of the paper, in one function: pretrain a self-centred PPO, then fine-tune RLHG and HRE from it."""
+
+import os
+import pathlib
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from stable_baselines3 import PPO
+from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.vec_env import VecEnv
+
+from sb3_rlhg.evaluation import EpisodeReturns, evaluate_human_gain
+from sb3_rlhg.rlhg import HRE, RLHG
+
+
+def save_atomic(model: BaseAlgorithm, path: str | os.PathLike[str]) -> pathlib.Path:
+    """Save ``model`` to ``path`` (a ``.zip``) through a temporary file, so a crash never leaves half a zip."""
+    path = pathlib.Path(path).with_suffix(".zip")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp.zip")
+    model.save(tmp)
+    os.replace(tmp, path)
+    return path
+
+
+@dataclass
+class PipelineResult:
+    seed: int
+    returns: dict[str, EpisodeReturns] = field(default_factory=dict)  # agent name -> evaluation
+    models: dict[str, BaseAlgorithm] = field(default_factory=dict)
+    primitive_value_explained_variance: float = float("nan")
+
+
+def pretrain_and_finetune(
+    make_env: Callable[[int], VecEnv],
+    seed: int,
+    pretrain_timesteps: int,
+    finetune_timesteps: int,
+    primitive_value_timesteps: int,
+    eval_episodes: int,
+    ppo_kwargs: dict[str, Any] | None = None,
+    rlhg_kwargs: dict[str, Any] | None = None,
+    hre_kwargs: dict[str, Any] | None = None,
+    out_dir: str | os.PathLike[str] | None = None,
+    progress_bar: bool = False,
+) -> PipelineResult:
+    """
+    Pretrain PPO on the task reward with the partner (``pi_0``), fine-tune RLHG (Stage I, then II)
+    and HRE from it for the same number of steps, and evaluate all three on a separately seeded env.
+
+    :param make_env: ``seed -> VecEnv`` with the human partner
+    :param seed: seed of the run (the evaluation env uses ``seed + 10_000``)
+    :param pretrain_timesteps: PPO steps for ``pi_0``
+    :param finetune_timesteps: Stage II steps of RLHG and of HRE
+    :param primitive_value_timesteps: Stage I steps of RLHG
+    :param eval_episodes: evaluation episodes per agent
+    :param ppo_kwargs: PPO hyperparameters (RLHG and HRE inherit them)
+    :param rlhg_kwargs: extra RLHG arguments (``alpha``, ``human_advantage``, ...)
+    :param hre_kwargs: extra HRE arguments
+    :param out_dir: where to save the three models (atomically), if given
+    :param progress_bar: show progress bars
+    """
+    result = PipelineResult(seed=seed)
+    env = make_env(seed)
+    pretrained = PPO("MlpPolicy", env, seed=seed, **(ppo_kwargs or {}))
+    pretrained.learn(pretrain_timesteps, progress_bar=progress_bar)
+    rlhg = RLHG.from_pretrained(
+        pretrained, env, seed=seed, primitive_value_timesteps=primitive_value_timesteps, **(rlhg_kwargs or {})
+    )
+    rlhg.learn(finetune_timesteps, progress_bar=progress_bar)
+    hre = HRE.from_pretrained(pretrained, env, seed=seed, **(hre_kwargs or {}))
+    hre.learn(finetune_timesteps, progress_bar=progress_bar)
+    result.models = {"ppo_pretrained": pretrained, "rlhg": rlhg, "hre": hre}
+    result.primitive_value_explained_variance = rlhg.primitive_value_explained_variance
+    for name, model in result.models.items():
+        result.returns[name] = evaluate_human_gain(model, make_env(seed + 10_000), eval_episodes)
+        if out_dir is not None:
+            save_atomic(model, pathlib.Path(out_dir) / f"{name}_seed{seed}")
+    return result
+
+
+def summarize(results: list[PipelineResult], reference: str = "ppo_pretrained") -> dict[str, dict[str, float]]:
+    """Per agent: mean and spread over seeds of the task return, human return and the ratios to ``reference``."""
+    summary: dict[str, dict[str, float]] = {}
+    for name in results[0].returns:
+        task = np.array([r.returns[name].task.mean() for r in results])
+        human = np.array([r.returns[name].human.mean() for r in results])
+        ref_task = np.array([r.returns[reference].task.mean() for r in results])
+        ref_human = np.array([r.returns[reference].human.mean() for r in results])
+        summary[name] = {
+            "task_mean": float(task.mean()),
+            "task_std": float(task.std()),
+            "human_mean": float(human.mean()),
+            "human_std": float(human.std()),
+            "human_gain_mean": float((human - ref_human).mean()),
+            "task_ratio_mean": float((task / ref_task).mean()),
+            "task_ratio_min": float((task / ref_task).min()),
+            "human_ratio_mean": float((human / ref_human).mean()),
+            "human_ratio_min": float((human / ref_human).min()),
+        }
+    return summary
+
+
+def format_table(summary: dict[str, dict[str, float]], n_seeds: int) -> str:
+    lines = [
+        f"{'agent':<16}{'task return':>20}{'human return':>20}{'human gain':>12}{'task ratio':>12}{'human ratio':>12}",
+    ]
+    for name, s in summary.items():
+        lines.append(
+            f"{name:<16}{s['task_mean']:>12.2f} ± {s['task_std']:<5.2f}{s['human_mean']:>12.2f} ± {s['human_std']:<5.2f}"
+            f"{s['human_gain_mean']:>12.2f}{s['task_ratio_mean']:>12.3f}{s['human_ratio_mean']:>12.2f}"
+        )
+    lines.append(f"(mean ± std over {n_seeds} seed(s); ratios and gain are against ppo_pretrained, seed by seed)")
+    return "\n".join(lines)

@@ -1,0 +1,80 @@
+"""
+The README's main job, end to end on the default game: pretrain a self-centred PPO with the human
+partner, run RLHG's Stage I, fine-tune RLHG and HRE from the same checkpoint, evaluate all three,
+print a table and save a PNG.
+
+    .venv/bin/python scripts/quickstart.py                # CoinShare, 1 seed, ~2 minutes on 2 cores
+    .venv/bin/python scripts/quickstart.py --seeds 0 1 2  # several seeds, with their spread
+"""
+
+import argparse
+import json
+import pathlib
+import time
+
+import matplotlib
+import numpy as np
+import torch as th
+from stable_baselines3.common.env_util import make_vec_env
+
+from sb3_rlhg import CoinShareEnv
+from sb3_rlhg.experiment import PipelineResult, format_table, pretrain_and_finetune, summarize
+from sb3_rlhg.plotting import plot_agent_comparison
+
+matplotlib.use("Agg")
+
+# The game and the budgets under which PPO learns it (see tests/test_stages.py and scripts/benchmark_learning.py).
+GAMES = {
+    "CoinShare": {
+        "make_env": lambda seed: make_vec_env(CoinShareEnv, n_envs=4, seed=seed),
+        "ppo_kwargs": {"n_steps": 256, "batch_size": 256, "n_epochs": 4, "learning_rate": 1e-3},
+        "pretrain_timesteps": 40_000,
+        "finetune_timesteps": 80_000,
+        "primitive_value_timesteps": 10_000,
+    },
+}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--game", choices=sorted(GAMES), default="CoinShare")
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0])
+    parser.add_argument("--eval-episodes", type=int, default=200)
+    parser.add_argument("--scale", type=float, default=1.0, help="multiply every step budget (e.g. 0.1 for a smoke run)")
+    parser.add_argument("--out", type=pathlib.Path, default=pathlib.Path("runs/quickstart"))
+    parser.add_argument("--no-progress-bar", action="store_true")
+    args = parser.parse_args()
+    th.set_num_threads(1)  # small MLPs: one thread is fastest
+
+    game = GAMES[args.game]
+    results: list[PipelineResult] = []
+    start = time.time()
+    for seed in args.seeds:
+        print(f"== {args.game}, seed {seed}: PPO pretraining, RLHG (Stage I + II), HRE")
+        results.append(
+            pretrain_and_finetune(
+                game["make_env"],
+                seed,
+                pretrain_timesteps=int(game["pretrain_timesteps"] * args.scale),
+                finetune_timesteps=int(game["finetune_timesteps"] * args.scale),
+                primitive_value_timesteps=int(game["primitive_value_timesteps"] * args.scale),
+                eval_episodes=args.eval_episodes,
+                ppo_kwargs=game["ppo_kwargs"],
+                out_dir=args.out / "models",
+                progress_bar=not args.no_progress_bar,
+            )
+        )
+    summary = summarize(results)
+    print()
+    print(format_table(summary, len(results)))
+    explained = [r.primitive_value_explained_variance for r in results]
+    print(f"V_phi explained variance after Stage I: {np.mean(explained):.3f} (per seed: {np.round(explained, 3).tolist()})")
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "summary.json").write_text(json.dumps({"game": args.game, "seeds": args.seeds, "agents": summary}, indent=2))
+    figure = args.out / "quickstart.png"
+    plot_agent_comparison(results, figure, title=f"{args.game}: {len(results)} seed(s), {args.eval_episodes} episodes each")
+    print(f"saved {figure} and {args.out / 'summary.json'} ({time.time() - start:.0f} s)")
+
+
+if __name__ == "__main__":
+    main()

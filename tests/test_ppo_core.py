@@ -1,0 +1,57 @@
+"""PPO core unchanged: with alpha = 0 and beta = 1, RLHG and HRE train the policy exactly as stock PPO."""
+
+import numpy as np
+import pytest
+import torch as th
+from stable_baselines3 import PPO
+from stable_baselines3.common.env_util import make_vec_env
+
+from sb3_rlhg import HRE, RLHG, CoinShareEnv, gain
+
+from helpers import FAST_PPO
+
+
+def train(algo, **kwargs):
+    env = make_vec_env(CoinShareEnv, n_envs=2, seed=11)
+    model = algo("MlpPolicy", env, seed=5, **FAST_PPO, **kwargs)
+    model.learn(64 * 2 * 4)  # four updates
+    return model
+
+
+def assert_same_policy(a, b):
+    state_a, state_b = a.policy.state_dict(), b.policy.state_dict()
+    assert state_a.keys() == state_b.keys()
+    for name in state_a:
+        th.testing.assert_close(state_a[name], state_b[name], rtol=0, atol=1e-6, msg=name)
+
+
+@pytest.mark.parametrize(
+    "algo, kwargs",
+    [(RLHG, {"alpha": 0.0, "human_advantage": "hre"}), (HRE, {"alpha": 0.0}), (HRE, {"alpha": 0.0, "human_batch_size": 32})],
+)
+def test_alpha_zero_equals_stock_ppo(algo, kwargs):
+    ppo = train(PPO)
+    ours = train(algo, **kwargs)
+    assert ours._n_updates == ppo._n_updates == 8
+    # The human side really trained (its own optimiser), and still the policy is PPO's.
+    assert ours.human_value.optimizer.state, "the human value module was never updated"
+    assert_same_policy(ppo, ours)
+    np.testing.assert_array_equal(ppo.rollout_buffer.advantages, ours.rollout_buffer.advantages)
+
+
+def test_alpha_changes_the_policy():
+    """The equality above is not vacuous: with alpha > 0 the same run diverges from PPO."""
+    ppo = train(PPO)
+    ours = train(HRE, alpha=2.0)
+    differences = [(ppo.policy.state_dict()[k] - v).abs().max().item() for k, v in ours.policy.state_dict().items()]
+    assert max(differences) > 1e-4
+
+
+def test_dual_clip_surrogate():
+    advantages = th.tensor([1.0, 1.0, -1.0, -1.0, -1.0, -0.5])
+    ratio = th.tensor([0.5, 2.0, 0.5, 2.0, 10.0, 1.0])
+    ppo = th.min(advantages * ratio, advantages * th.clamp(ratio, 0.8, 1.2))
+    th.testing.assert_close(gain.clipped_surrogate(advantages, ratio, 0.2, None), ppo)
+    dual = gain.clipped_surrogate(advantages, ratio, 0.2, 3.0)
+    # Positive advantages and small ratios: PPO's objective; negative advantage with ratio 10: bounded by c * A.
+    th.testing.assert_close(dual, th.tensor([0.5, 1.2, -0.8, -2.0, -3.0, -0.5]))

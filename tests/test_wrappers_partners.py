@@ -1,0 +1,165 @@
+"""Scripted partners differ measurably by skill; policy partners load from SB3 zips without unpickling."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch as th
+from stable_baselines3 import PPO
+
+from wrappers import PolicyPartner, embed_partner
+from wrappers.partners import KAZArcherPartner, SpreadGoerPartner, TagChaserPartner
+
+th.set_num_threads(1)
+
+# (game, settings, idle AI action, episodes): the AI seat idles so the score is the partner's own
+SKILL_CASES = [
+    ("spread", {"max_cycles": 25}, 0, 40),
+    ("tag", {"max_cycles": 100, "prey_max_speed": 0.7}, 0, 25),
+    ("kaz", {"max_cycles": 900}, 5, 6),
+]
+
+
+def human_score(game: str, level: str, settings: dict, idle: int, episodes: int) -> np.ndarray:
+    """Per-episode human-goal totals of a partner level, on seeds 0..episodes-1."""
+    env = embed_partner(game, level, **settings)
+    totals = []
+    for ep in range(episodes):
+        env.reset(seed=ep)
+        total = 0.0
+        while env.agents:
+            _, _, _, _, infos = env.step({a: idle for a in env.agents})
+            total += float(next(iter(infos.values()))["human_reward"][0]) if infos else 0.0
+        totals.append(total)
+    return np.array(totals)
+
+
+@pytest.mark.parametrize(("game", "settings", "idle", "episodes"), SKILL_CASES, ids=[c[0] for c in SKILL_CASES])
+def test_skill_ordering(game: str, settings: dict, idle: int, episodes: int) -> None:
+    scores = {level: human_score(game, level, settings, idle, episodes) for level in ("expert", "novice", "random")}
+    expert, novice, rand = (scores[k].mean() for k in ("expert", "novice", "random"))
+    assert expert >= 2 * novice, scores
+    assert novice >= rand, scores
+    assert novice > 0 and expert > 0
+
+
+@pytest.mark.parametrize("cls", [KAZArcherPartner, TagChaserPartner, SpreadGoerPartner])
+def test_skills_differ_in_the_documented_knobs(cls: type) -> None:
+    expert, novice = cls.SKILLS["expert"], cls.SKILLS["novice"]
+    assert cls("novice").skill == novice
+    assert novice.reaction_delay > expert.reaction_delay
+    assert novice.aim_noise > expert.aim_noise
+    assert novice.action_noise > expert.action_noise
+    assert novice.idle_prob > expert.idle_prob
+
+
+def test_reaction_delay_uses_old_observation() -> None:
+    # with a delay of 2, the partner reacts to the observation from 2 steps ago
+    class Echo(KAZArcherPartner):
+        def act(self, obs: np.ndarray, seen: np.ndarray) -> int:
+            return 10 * int(obs[0, 0]) + int(seen[0, 0])
+
+    partner = Echo("novice")
+    partner.skill = type(partner.skill)(reaction_delay=2)
+    partner._history = type(partner._history)(maxlen=3)
+    partner.reset(0)
+    seen = [partner(np.full((23, 5), float(t)), {}) for t in range(6)]
+    assert seen == [0, 10, 20, 31, 42, 53]  # now + seen 2 steps ago
+
+
+def test_kaz_expert_aims_at_the_nearest_zombie() -> None:
+    # archer at the bottom, heading up; a zombie straight above -> shoot; one to the right -> turn clockwise
+    obs = np.zeros((23, 5))
+    obs[0] = [0, 400 / 1280, 600 / 720, 0.0, -1.0]
+    obs[-1] = [0.3, 1.5 / 1280, -300 / 720, 0.0, 1.0]
+    partner = KAZArcherPartner("expert")
+    partner.reset(0)
+    assert partner(obs, {}) == 4
+    obs[-1, 1] = 200 / 1280
+    assert partner(obs, {}) == 3  # TURN_CW = Vector2.rotate(+10): towards +x when heading up (y down)
+
+
+class SpacesEnv(gym.Env):
+    """Just spaces, to build SB3 models without a game."""
+
+    def __init__(self, obs_dim: int, n_actions: int) -> None:
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (obs_dim,), np.float32)
+        self.action_space = gym.spaces.Discrete(n_actions)
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, dict]:
+        return np.zeros(self.observation_space.shape, np.float32), {}
+
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict]:
+        return np.zeros(self.observation_space.shape, np.float32), 0.0, True, False, {}
+
+
+def test_policy_partner_load_matches_model(tmp_path: Any) -> None:
+    model = PPO("MlpPolicy", SpacesEnv(12, 5), policy_kwargs={"net_arch": [16, 16]}, seed=0, device="cpu")
+    path = tmp_path / "tag_agent.zip"
+    model.save(path)
+    partner = PolicyPartner.load(str(path))
+    obs = np.random.default_rng(0).normal(size=(50, 12)).astype(np.float32)
+    ours = [partner(o, {}) for o in obs]
+    theirs = [int(model.predict(o, deterministic=True)[0]) for o in obs]
+    assert ours == theirs
+    # and it plays the human's seat in Tag (predator obs are 12-dim, Discrete(5))
+    env = embed_partner("tag", partner, max_cycles=10)
+    env.reset(seed=0)
+    while env.agents:
+        env.step({"adversary_1": 0})
+
+
+def test_policy_partner_never_unpickles(tmp_path: Any, monkeypatch: pytest.MonkeyPatch) -> None:
+    model = PPO("MlpPolicy", SpacesEnv(12, 5), policy_kwargs={"net_arch": [8], "activation_fn": th.nn.ReLU}, device="cpu")
+    path = tmp_path / "relu.zip"
+    model.save(path)
+    import cloudpickle
+
+    def refuse(*args: Any, **kwargs: Any) -> Any:
+        raise AssertionError("cloudpickle.loads was called")
+
+    monkeypatch.setattr(cloudpickle, "loads", refuse)
+    # activation_fn makes SB3 pickle policy_kwargs: they must be given explicitly
+    with pytest.raises(ValueError, match="policy_kwargs are stored pickled"):
+        PolicyPartner.load(str(path))
+    partner = PolicyPartner.load(str(path), policy_kwargs={"net_arch": [8], "activation_fn": th.nn.ReLU})
+    obs = np.ones(12, np.float32)
+    assert partner(obs, {}) == int(model.predict(obs, deterministic=True)[0])
+
+
+def test_policy_partner_with_gate(tmp_path: Any) -> None:
+    # an agent trained in the gated single-AI view (obs 12 + 1) can fill the human's seat with gate=0
+    model = PPO("MlpPolicy", gym.make("rlhg/Tag-v0", beta=0.5, filler="random"), n_steps=16, batch_size=16, device="cpu")
+    path = tmp_path / "gated.zip"
+    model.save(path)
+    with pytest.raises(ValueError, match=r"expected shape \(12,\).*task gate needs gate="):
+        embed_partner("tag", PolicyPartner.load(str(path)))
+    filler = PolicyPartner.load(str(path), gate=0.0)
+    env = embed_partner("tag", "expert", beta=0.0, filler=filler, max_cycles=5)
+    env.reset(seed=0)
+    while env.agents:
+        env.step({"adversary_1": 0})
+
+
+def test_policy_partner_action_space_mismatch(tmp_path: Any) -> None:
+    model = PPO("MlpPolicy", SpacesEnv(12, 6), device="cpu")
+    model.save(tmp_path / "six.zip")
+    with pytest.raises(ValueError, match=r"action space Discrete\(6\) does not match seat 'adversary_0': expected Discrete\(5\)"):
+        embed_partner("tag", PolicyPartner.load(str(tmp_path / "six.zip")))
+
+
+def test_random_partner_is_seeded() -> None:
+    env = embed_partner("spread", "random", max_cycles=10)
+
+    def positions(seed: int) -> list:
+        env.reset(seed=seed)
+        out = []
+        while env.agents:
+            env.step({"agent_1": 0})
+            out.append(env.game.env.unwrapped.world.agents[0].state.p_pos.copy())
+        return out
+
+    np.testing.assert_array_equal(positions(3), positions(3))

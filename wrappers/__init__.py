@@ -1,0 +1,46 @@
+"""The game side of sb3-rlhg: real PettingZoo games with an embedded human partner.
+
+- :mod:`wrappers.games`: per-game specifics (KAZ, Tag, Spread): human reward, task reward.
+- :mod:`wrappers.partners`: scripted partners (``novice``/``expert``/``random``) and ``PolicyPartner``.
+- :mod:`wrappers.embed`: ``embed_partner`` -> a PettingZoo ParallelEnv over the AI seats.
+- :mod:`wrappers.single`: the single-AI gymnasium view, registered on import as
+  ``rlhg/KAZ-v0``, ``rlhg/Tag-v0``, ``rlhg/Spread-v0``.
+"""
+
+from wrappers.embed import PartnerEmbeddedEnv, embed_partner
+from wrappers.games import GAMES, Game, KAZGame, SpreadGame, TagGame, make_game
+from wrappers.partners import (
+    SKILLS,
+    KAZArcherPartner,
+    Partner,
+    PolicyPartner,
+    RandomPartner,
+    Skill,
+    SpreadGoerPartner,
+    TagChaserPartner,
+)
+from wrappers.single import ENV_IDS, SingleAIEnv, register_envs
+
+register_envs()
+
+__all__ = [
+    "ENV_IDS",
+    "GAMES",
+    "SKILLS",
+    "Game",
+    "KAZArcherPartner",
+    "KAZGame",
+    "Partner",
+    "PartnerEmbeddedEnv",
+    "PolicyPartner",
+    "RandomPartner",
+    "SingleAIEnv",
+    "Skill",
+    "SpreadGame",
+    "SpreadGoerPartner",
+    "TagChaserPartner",
+    "TagGame",
+    "embed_partner",
+    "make_game",
+    "register_envs",
+]

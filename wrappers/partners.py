@@ -1,0 +1,413 @@
+"""Partners: what plays the human's seat.
+
+A partner is any object with ``partner(obs, info) -> action`` and ``partner.reset(seed)``.
+``obs`` is the seat's own (unflattened) PettingZoo observation. A partner may also define
+``check_spaces(seat, observation_space, action_space)``; the embedding calls it once so that
+a mismatch fails at construction instead of in the middle of an episode.
+
+Scripted partners come in skill levels (see :data:`SKILLS`): ``novice`` and ``expert`` differ in
+reaction delay (acting on an observation that is a few steps old), aim noise, action noise (a
+uniformly random action instead of the intended one) and speed (probability of idling a step).
+"""
+
+from __future__ import annotations
+
+import json
+import zipfile
+from collections import deque
+from dataclasses import dataclass
+from typing import Any, Protocol, runtime_checkable
+
+import numpy as np
+from gymnasium import spaces
+
+# KAZ geometry (pettingzoo/butterfly/knights_archers_zombies/src/constants.py and the sprite sizes).
+KAZ_SCREEN_W, KAZ_SCREEN_H = 1280, 720
+KAZ_ARCHER_HALF = 16.0  # archer.png is 32x32
+KAZ_ZOMBIE_HALF = (14.5, 15.5)  # zombie.png is 29x31
+KAZ_ARROW_SPEED = 45.0  # px per cycle
+KAZ_ZOMBIE_Y_SPEED = 5.0  # px per cycle
+
+# KAZ actions (src/constants.py: Actions)
+KAZ_FORWARD, KAZ_BACKWARD, KAZ_TURN_CCW, KAZ_TURN_CW, KAZ_ATTACK, KAZ_NONE = range(6)
+# MPE discrete movement actions (mpe2/_mpe_utils/simple_env.py: _set_action)
+MPE_NOOP, MPE_LEFT, MPE_RIGHT, MPE_DOWN, MPE_UP = range(5)
+
+
+@runtime_checkable
+class Partner(Protocol):
+    """The partner protocol: a callable policy with a seedable ``reset``."""
+
+    def __call__(self, obs: Any, info: dict[str, Any]) -> Any: ...
+
+    def reset(self, seed: int | None = None) -> None: ...
+
+
+@dataclass(frozen=True)
+class Skill:
+    """Skill parameters of a scripted partner.
+
+    :param reaction_delay: the partner acts on the observation from this many steps ago
+    :param aim_noise: standard deviation of the aiming error (radians for KAZ, world units for MPE)
+    :param action_noise: probability of replacing the intended action by a uniformly random one
+    :param idle_prob: probability of doing nothing this step (a slower player)
+    :param lead: whether the partner leads a moving target (aims where it will be)
+    """
+
+    reaction_delay: int = 0
+    aim_noise: float = 0.0
+    action_noise: float = 0.0
+    idle_prob: float = 0.0
+    lead: bool = True
+
+
+SKILLS: dict[str, Skill] = {
+    "expert": Skill(reaction_delay=0, aim_noise=0.0, action_noise=0.0, idle_prob=0.0, lead=True),
+    "novice": Skill(reaction_delay=2, aim_noise=0.15, action_noise=0.15, idle_prob=0.15, lead=False),
+}
+LEVELS = ("novice", "expert", "random")
+
+
+def get_skill(level: str | Skill, table: dict[str, Skill] | None = None) -> Skill:
+    """Look up a skill level by name (``"novice"``, ``"expert"``) or pass a :class:`Skill` through.
+
+    :param level: the level name or a Skill
+    :param table: the levels to look up in (default :data:`SKILLS`)
+    """
+    table = SKILLS if table is None else table
+    if isinstance(level, Skill):
+        return level
+    if level not in table:
+        raise ValueError(f"Unknown partner skill level {level!r}: expected one of {sorted(table)} or a Skill instance")
+    return table[level]
+
+
+class RandomPartner:
+    """Uniformly random actions from the seat's action space.
+
+    :param action_space: the seat's action space
+    """
+
+    def __init__(self, action_space: spaces.Space) -> None:
+        self.action_space = action_space
+        self.reset()
+
+    def reset(self, seed: int | None = None) -> None:
+        """Reseed the action sampler."""
+        self.action_space.seed(seed)
+
+    def __call__(self, obs: Any, info: dict[str, Any]) -> Any:
+        return self.action_space.sample()
+
+    def __repr__(self) -> str:
+        return "RandomPartner()"
+
+
+class ScriptedPartner:
+    """Base class of the scripted partners: delay buffer, action noise and idling.
+
+    Subclasses implement :meth:`act`. The reaction delay models slow perception of the world, not of
+    oneself: ``act`` gets the current observation (own heading, position, velocity) and the one from
+    ``reaction_delay`` steps ago (where the targets were seen).
+
+    :param skill: a level name or a :class:`Skill`
+    :param n_actions: size of the seat's Discrete action space
+    :param idle_action: the action used when idling
+    """
+
+    #: this partner's skill levels (units of ``aim_noise`` differ between games)
+    SKILLS: dict[str, Skill] = SKILLS
+
+    def __init__(self, skill: str | Skill, n_actions: int, idle_action: int) -> None:
+        self.level = skill if isinstance(skill, str) else "custom"
+        self.skill = get_skill(skill, self.SKILLS)
+        self.n_actions = n_actions
+        self.idle_action = idle_action
+        self.rng = np.random.default_rng()
+        self._history: deque[Any] = deque(maxlen=self.skill.reaction_delay + 1)
+
+    def reset(self, seed: int | None = None) -> None:
+        """Start a new episode; ``seed`` fixes the partner's noise."""
+        self.rng = np.random.default_rng(seed)
+        self._history.clear()
+
+    def __call__(self, obs: Any, info: dict[str, Any]) -> int:
+        self._history.append(np.array(obs, copy=True))
+        seen = self._history[0]  # the oldest kept observation = reaction delay
+        if self.skill.idle_prob > 0 and self.rng.random() < self.skill.idle_prob:
+            return self.idle_action
+        if self.skill.action_noise > 0 and self.rng.random() < self.skill.action_noise:
+            return int(self.rng.integers(self.n_actions))
+        return int(self.act(self._history[-1], seen))
+
+    def act(self, obs: np.ndarray, seen: np.ndarray) -> int:
+        """Return the intended action given the current ``obs`` and the delayed ``seen``."""
+        raise NotImplementedError
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}(level={self.level!r})"
+
+
+class KAZArcherPartner(ScriptedPartner):
+    """KAZ archer: turn towards the nearest zombie and shoot when aligned.
+
+    Relies on the ``obs_method="vector"`` layout (pettingzoo knights_archers_zombies.py,
+    ``_observe_vector``): an array ``(1 + num_tracked, 5)``; row 0 is the agent itself
+    ``[0, x, y, hx, hy]`` (x, y = sprite top-left / screen size, (hx, hy) = heading unit vector in
+    pixel space, y down); the last ``max_zombies`` rows are zombies ``[dist, dx, dy, hx, hy]`` with
+    (dx, dy) the position relative to the agent (both top-left corners), divided by screen width /
+    height; absent zombies are all-zero rows.
+
+    :param skill: a level name or a :class:`Skill` (``aim_noise`` in radians)
+    :param max_zombies: the game's ``max_zombies`` (how many trailing rows are zombies)
+    :param align_tol: shoot when the heading is within this angle (radians) of the target
+    """
+
+    def __init__(self, skill: str | Skill = "expert", max_zombies: int = 10, align_tol: float = np.deg2rad(6.0)) -> None:
+        super().__init__(skill, n_actions=6, idle_action=KAZ_NONE)
+        self.max_zombies = max_zombies
+        self.align_tol = align_tol
+        self._aim_offset = 0.0
+
+    def reset(self, seed: int | None = None) -> None:
+        super().reset(seed)
+        self._aim_offset = 0.0
+
+    def act(self, obs: np.ndarray, seen: np.ndarray) -> int:
+        heading = np.asarray(obs, dtype=np.float64)[0, 3:5]
+        # zombies as seen `reaction_delay` steps ago (relative to the archer, which does not walk)
+        zombies = np.asarray(seen, dtype=np.float64)[-self.max_zombies :]
+        alive = np.abs(zombies).sum(axis=1) > 0
+        if not alive.any():
+            return KAZ_NONE
+        # The archer's rect is the bounding box of its rotated sprite: its half size grows with rotation.
+        half = KAZ_ARCHER_HALF * (abs(heading[0]) + abs(heading[1]))
+        rel = zombies[alive, 1:3] * (KAZ_SCREEN_W, KAZ_SCREEN_H) + np.array(KAZ_ZOMBIE_HALF) - half
+        dist = np.linalg.norm(rel, axis=1)
+        target = rel[np.argmin(dist)].copy()
+        if self.skill.lead:
+            # zombies fall at a constant speed; arrows take dist / speed cycles to arrive
+            target[1] += KAZ_ZOMBIE_Y_SPEED * np.linalg.norm(target) / KAZ_ARROW_SPEED
+        if self.skill.aim_noise > 0 and self.rng.random() < 0.1:
+            # a slowly drifting aim error, not a per-step jitter (jitter would average out)
+            self._aim_offset = self.rng.normal(0.0, self.skill.aim_noise)
+        angle = np.arctan2(heading[0] * target[1] - heading[1] * target[0], heading @ target) - self._aim_offset
+        if abs(angle) <= self.align_tol:
+            return KAZ_ATTACK
+        # pygame's Vector2.rotate(+a) turns the heading towards targets with a positive cross product
+        return KAZ_TURN_CW if angle > 0 else KAZ_TURN_CCW
+
+
+def _mpe_move(direction: np.ndarray, deadzone: float = 0.0) -> int:
+    """Discrete MPE action that best follows ``direction`` (one axis at a time)."""
+    if np.abs(direction).max() <= deadzone:
+        return MPE_NOOP
+    if abs(direction[0]) >= abs(direction[1]):
+        return MPE_RIGHT if direction[0] > 0 else MPE_LEFT
+    return MPE_UP if direction[1] > 0 else MPE_DOWN
+
+
+class TagChaserPartner(ScriptedPartner):
+    """simple_tag predator: chase the prey.
+
+    Predator observation (mpe2 simple_tag ``observation``, full observability):
+    ``[self_vel(2), self_pos(2), obstacle_rel_pos(2 * num_obstacles),
+    other_agents_rel_pos(2 * (num_agents - 1)), prey_vel(2 * num_good)]``, other agents in
+    world order (predators first, then prey).
+
+    :param skill: a level name or a :class:`Skill` (``aim_noise`` in world units)
+    :param num_obstacles: the game's number of obstacles
+    :param num_adversaries: the game's number of predators
+    :param prey_index: which prey to chase (0 = the first)
+    """
+
+    def __init__(
+        self,
+        skill: str | Skill = "expert",
+        num_obstacles: int = 1,
+        num_adversaries: int = 2,
+        num_good: int = 1,
+        prey_index: int = 0,
+    ) -> None:
+        super().__init__(skill, n_actions=5, idle_action=MPE_NOOP)
+        others_at = 4 + 2 * num_obstacles
+        self.prey_pos_at = others_at + 2 * (num_adversaries - 1) + 2 * prey_index
+        self.prey_vel_at = others_at + 2 * (num_adversaries - 1 + num_good) + 2 * prey_index
+        self._aim_offset = np.zeros(2)
+
+    def reset(self, seed: int | None = None) -> None:
+        super().reset(seed)
+        self._aim_offset = np.zeros(2)
+
+    def act(self, obs: np.ndarray, seen: np.ndarray) -> int:
+        obs, seen = np.asarray(obs, dtype=np.float64), np.asarray(seen, dtype=np.float64)
+        vel = obs[0:2]
+        # where the prey was seen (absolute), relative to where we are now
+        target = seen[2:4] + seen[self.prey_pos_at : self.prey_pos_at + 2] - obs[2:4]
+        if self.skill.lead:
+            # aim where the prey will be, and brake against our own drift
+            target += 0.5 * seen[self.prey_vel_at : self.prey_vel_at + 2] - 0.3 * vel
+        if self.skill.aim_noise > 0 and self.rng.random() < 0.1:
+            self._aim_offset = self.rng.normal(0.0, self.skill.aim_noise, size=2)
+        return _mpe_move(target + self._aim_offset)
+
+
+class SpreadGoerPartner(ScriptedPartner):
+    """simple_spread agent: go to the preferred landmark and stay there.
+
+    Observation (mpe2 simple_spread ``observation``, full observability):
+    ``[self_vel(2), self_pos(2), landmark_rel_pos(2 * N), other_agents_rel_pos(2 * (N - 1)), comm]``.
+
+    :param skill: a level name or a :class:`Skill` (``aim_noise`` in world units)
+    :param landmark: index of the preferred landmark
+    """
+
+    # the landmark does not move, so the reaction delay costs nothing here: a noisier novice instead
+    SKILLS = {**SKILLS, "novice": Skill(reaction_delay=2, aim_noise=0.25, action_noise=0.25, idle_prob=0.25, lead=False)}
+
+    def __init__(self, skill: str | Skill = "expert", landmark: int = 0) -> None:
+        super().__init__(skill, n_actions=5, idle_action=MPE_NOOP)
+        self.landmark = landmark
+        self._aim_offset = np.zeros(2)
+
+    def reset(self, seed: int | None = None) -> None:
+        super().reset(seed)
+        self._aim_offset = np.zeros(2)
+
+    def act(self, obs: np.ndarray, seen: np.ndarray) -> int:
+        obs, seen = np.asarray(obs, dtype=np.float64), np.asarray(seen, dtype=np.float64)
+        vel = obs[0:2]
+        # the landmark where it was seen (it does not move), relative to where we are now
+        rel = seen[2:4] + seen[4 + 2 * self.landmark : 6 + 2 * self.landmark] - obs[2:4]
+        if self.skill.aim_noise > 0 and self.rng.random() < 0.1:
+            self._aim_offset = self.rng.normal(0.0, self.skill.aim_noise, size=2)
+        target = rel + self._aim_offset
+        if self.skill.lead:
+            # damp our own velocity so that we stop on the landmark instead of overshooting
+            target = target - 0.35 * vel
+        return _mpe_move(target, deadzone=0.03)
+
+
+def _flat_dim(space: spaces.Space) -> int:
+    return int(spaces.flatdim(space))
+
+
+class PolicyPartner:
+    """A Stable-Baselines3 policy playing the human's seat (e.g. a frozen copy of a pretrained agent).
+
+    The policy sees the seat's observation flattened to float32; if it was trained with a task gate
+    (see :func:`wrappers.embed.embed_partner`), pass ``gate`` to append that value.
+
+    :param policy: an SB3 ``BasePolicy`` (or a model whose ``.policy`` is one)
+    :param deterministic: use the most likely action instead of sampling
+    :param gate: value appended to the flattened observation (``None``: append nothing)
+    """
+
+    def __init__(self, policy: Any, deterministic: bool = True, gate: float | None = None) -> None:
+        import torch as th  # local: only policy partners need torch
+
+        th.set_num_threads(1)
+        self.policy = getattr(policy, "policy", policy)
+        self.policy.set_training_mode(False)
+        self.deterministic = deterministic
+        self.gate = gate
+        self.observation_space = self.policy.observation_space
+        self.action_space = self.policy.action_space
+        self.name = type(self.policy).__name__
+
+    @classmethod
+    def load(
+        cls,
+        path: str,
+        policy_class: type | None = None,
+        policy_kwargs: dict[str, Any] | None = None,
+        deterministic: bool = True,
+        gate: float | None = None,
+    ) -> PolicyPartner:
+        """Load the policy of a saved SB3 model zip without unpickling anything.
+
+        SB3 zips hold the weights in ``policy.pth`` (read with ``torch.load(weights_only=True)``) and
+        the hyperparameters in the ``data`` JSON, where non-JSON objects (spaces, schedules, the
+        policy class, ``policy_kwargs`` with e.g. ``activation_fn``) are cloudpickled. Unpickling
+        can run arbitrary code, so every pickled entry is replaced through SB3's
+        ``custom_objects``: the spaces are rebuilt from their readable ``_shape``/``n`` fields, the
+        policy class defaults to ``ActorCriticPolicy`` and ``policy_kwargs`` must be passed when
+        they were pickled. A freshly built policy then loads the state dict.
+
+        :param path: path of the ``.zip`` written by ``model.save``
+        :param policy_class: the SB3 policy class (default ``ActorCriticPolicy``)
+        :param policy_kwargs: the policy's constructor kwargs; required if the zip pickled them
+        :param deterministic: use the most likely action
+        :param gate: value appended to the flattened observation (``None``: append nothing)
+        :return: the partner
+        """
+        import torch as th
+        from stable_baselines3.common.policies import ActorCriticPolicy
+        from stable_baselines3.common.save_util import load_from_zip_file
+
+        th.set_num_threads(1)
+        with zipfile.ZipFile(path) as archive:
+            raw = json.loads(archive.read("data"))
+        pickled = {key: None for key, item in raw.items() if isinstance(item, dict) and ":serialized:" in item}
+        _, params, _ = load_from_zip_file(path, custom_objects=pickled, device="cpu")
+        observation_space = _space_from_json(raw.get("observation_space"), "observation_space", path)
+        action_space = _space_from_json(raw.get("action_space"), "action_space", path)
+        kwargs = raw.get("policy_kwargs", {})
+        if "policy_kwargs" in pickled:
+            if policy_kwargs is None:
+                raise ValueError(
+                    f"{path}: policy_kwargs are stored pickled (e.g. an activation_fn); pass them explicitly, "
+                    "e.g. PolicyPartner.load(path, policy_kwargs=dict(net_arch=[64, 64], activation_fn=torch.nn.Tanh))"
+                )
+            kwargs = {}
+        kwargs = {**kwargs, **(policy_kwargs or {})}
+        policy_class = policy_class or ActorCriticPolicy
+        policy = policy_class(observation_space, action_space, lr_schedule=lambda _: 0.0, **kwargs)
+        policy.load_state_dict(params["policy"])
+        return cls(policy, deterministic=deterministic, gate=gate)
+
+    def reset(self, seed: int | None = None) -> None:
+        """Seed torch's sampler (only matters when ``deterministic=False``)."""
+        if seed is not None:
+            import torch as th
+
+            th.manual_seed(seed)
+
+    def check_spaces(self, seat: str, observation_space: spaces.Space, action_space: spaces.Space) -> None:
+        """Raise ``ValueError`` if the policy's spaces do not fit the seat."""
+        expected = _flat_dim(observation_space) + (0 if self.gate is None else 1)
+        got = self.observation_space.shape
+        if got != (expected,):
+            gate_hint = "" if self.gate is not None else " (a policy trained with a task gate needs gate=0.0 or 1.0)"
+            raise ValueError(
+                f"PolicyPartner observation space {self.observation_space} (shape {got}) does not match seat "
+                f"'{seat}': expected shape ({expected},), the flattened {observation_space}"
+                f"{'' if self.gate is None else ' plus the gate'}{gate_hint}"
+            )
+        if self.action_space != action_space:
+            raise ValueError(
+                f"PolicyPartner action space {self.action_space} does not match seat '{seat}': expected {action_space}"
+            )
+        self._seat_space = observation_space
+
+    def __call__(self, obs: Any, info: dict[str, Any]) -> int:
+        flat = np.asarray(obs, dtype=np.float32).reshape(-1)
+        if self.gate is not None:
+            flat = np.append(flat, np.float32(self.gate))
+        action, _ = self.policy.predict(flat, deterministic=self.deterministic)
+        return int(action)
+
+    def __repr__(self) -> str:
+        return f"PolicyPartner({self.name}, deterministic={self.deterministic}, gate={self.gate})"
+
+
+def _space_from_json(item: Any, key: str, path: str) -> spaces.Space:
+    """Rebuild a Box or Discrete space from the readable fields SB3 writes next to the pickle."""
+    if not isinstance(item, dict) or ":type:" not in item:
+        raise ValueError(f"{path}: no readable {key} in the model's data")
+    kind = item[":type:"]
+    if "Discrete" in kind:
+        return spaces.Discrete(int(item["n"]), start=int(item.get("start", 0)))
+    if "Box" in kind:
+        return spaces.Box(-np.inf, np.inf, shape=tuple(item["_shape"]), dtype=np.dtype(item.get("dtype", "float32")))
+    raise ValueError(f"{path}: {key} of type {kind} is not supported: expected a Box or Discrete space")

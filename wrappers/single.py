@@ -1,0 +1,119 @@
+"""Single-AI gymnasium view of an embedded game (exactly one AI seat left), registered as
+``rlhg/KAZ-v0``, ``rlhg/Tag-v0`` and ``rlhg/Spread-v0``.
+
+``gym.make("rlhg/Tag-v0", partner="novice", beta=0.8, filler="random", prey_max_speed=0.7)``
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from wrappers.embed import PartnerEmbeddedEnv, embed_partner
+
+
+class SingleAIEnv(gym.Env):
+    """A ``gymnasium.Env`` for the one AI seat of an embedded game.
+
+    Observation: flat float32 Box (with the gate flag last if ``task_gate``); action: the seat's
+    Discrete space; reward: the task reward. ``info["human_reward"]`` (np.float32 (K,)) and
+    ``info["human_present"]`` are in every step's info, including the last. Episodes that hit the
+    time limit end with ``truncated=True``; game overs (or the AI seat dying) with ``terminated=True``.
+
+    :param game: ``"kaz"``, ``"tag"`` or ``"spread"``
+    :param partner: a level (``"novice"``, ``"expert"``, ``"random"``) or a partner object
+    :param beta: probability that an episode is human-agent, in [0, 1]
+    :param filler: plays the human's seat in agent-only episodes; required when ``beta < 1``
+    :param human_seat: the human's seat (default: the game's)
+    :param task_gate: append the human-present flag to the observation (default: ``beta < 1``)
+    :param render_mode: unused except for being reported (the games render with their own mode)
+    :param game_kwargs: game settings, e.g. ``max_cycles`` (see :mod:`wrappers.games`)
+    """
+
+    metadata: dict[str, Any] = {"render_modes": []}
+
+    def __init__(
+        self,
+        game: str = "kaz",
+        partner: Any = "expert",
+        beta: float = 1.0,
+        filler: Any = None,
+        human_seat: str | None = None,
+        task_gate: bool | None = None,
+        render_mode: str | None = None,
+        **game_kwargs: Any,
+    ) -> None:
+        self.embedded: PartnerEmbeddedEnv = embed_partner(
+            game, partner, beta=beta, filler=filler, human_seat=human_seat, task_gate=task_gate, **game_kwargs
+        )
+        if len(self.embedded.possible_agents) != 1:
+            raise ValueError(
+                f"SingleAIEnv needs exactly one AI seat, but game {game!r} leaves {self.embedded.possible_agents}: "
+                "use wrappers.vec for several AI seats"
+            )
+        self.seat = self.embedded.possible_agents[0]
+        self.observation_space = self.embedded.observation_space(self.seat)
+        self.action_space = self.embedded.action_space(self.seat)
+        self.render_mode = render_mode
+        self._last_obs = np.zeros(self.observation_space.shape, dtype=np.float32)
+
+    @property
+    def human_present(self) -> bool:
+        """Whether the current episode is human-agent."""
+        return self.embedded.human_present
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+        """Reset; ``seed`` makes the episode sequence reproducible."""
+        super().reset(seed=seed)
+        obs, infos = self.embedded.reset(seed=seed, options=options)
+        self._last_obs = obs[self.seat]
+        return self._last_obs, infos[self.seat]
+
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        """Step the AI seat."""
+        obs, rewards, terms, truncs, infos = self.embedded.step({self.seat: int(action)})
+        self._last_obs = obs.get(self.seat, self._last_obs)
+        # a KAZ game over is a termination even when it coincides with the time limit
+        terminated = bool(terms.get(self.seat, True))
+        truncated = bool(truncs.get(self.seat, False)) and not terminated
+        return self._last_obs, float(rewards.get(self.seat, 0.0)), terminated, truncated, infos[self.seat]
+
+    def render(self) -> Any:
+        """Render the underlying game."""
+        return self.embedded.render()
+
+    def close(self) -> None:
+        """Close the underlying game."""
+        self.embedded.close()
+
+
+def make_kaz(**kwargs: Any) -> SingleAIEnv:
+    """``rlhg/KAZ-v0``: KAZ with 2 archers, the human is ``archer_0``."""
+    return SingleAIEnv(game="kaz", **kwargs)
+
+
+def make_tag(**kwargs: Any) -> SingleAIEnv:
+    """``rlhg/Tag-v0``: simple_tag with 2 predators (human ``adversary_0``) and a scripted prey."""
+    return SingleAIEnv(game="tag", **kwargs)
+
+
+def make_spread(**kwargs: Any) -> SingleAIEnv:
+    """``rlhg/Spread-v0``: simple_spread with N=2 (human ``agent_0``)."""
+    return SingleAIEnv(game="spread", **kwargs)
+
+
+ENV_IDS = {
+    "rlhg/KAZ-v0": "wrappers.single:make_kaz",
+    "rlhg/Tag-v0": "wrappers.single:make_tag",
+    "rlhg/Spread-v0": "wrappers.single:make_spread",
+}
+
+
+def register_envs() -> None:
+    """Register the single-AI envs with gymnasium (idempotent)."""
+    for env_id, entry_point in ENV_IDS.items():
+        if env_id not in gym.registry:
+            # no max_episode_steps: the games truncate themselves (max_cycles) and report it
+            gym.register(id=env_id, entry_point=entry_point, disable_env_checker=False)
