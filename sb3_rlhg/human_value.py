@@ -1,7 +1,5 @@
 """The human-side networks of RLHG: ``V_φ`` (primitive value), ``V_ω`` (positive gain) and ``V_H`` (human critic)."""
 
-from typing import Any
-
 import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.preprocessing import get_flattened_obs_dim, preprocess_obs
@@ -75,7 +73,13 @@ class HumanValueModule(nn.Module):
 
     def gain_value(self, obs: th.Tensor) -> th.Tensor:
         """``V_ω(s) >= 0``, shape ``(batch, K)``; no gradient reaches the ``V_φ`` trunk."""
-        return nn.functional.softplus(self.gain_head(self.primitive_features(obs).detach()))
+        with th.no_grad():  # stop-gradient: the trunk is V_φ's, frozen in Stage II
+            features = self.primitive_features(obs)
+        return self.gain_from_features(features)
+
+    def gain_from_features(self, features: th.Tensor) -> th.Tensor:
+        """``V_ω`` from ``V_φ`` trunk features (softplus keeps it non-negative)."""
+        return nn.functional.softplus(self.gain_head(features))
 
     def human_value(self, obs: th.Tensor) -> th.Tensor:
         """``V_H(s)``, shape ``(batch, K)``."""
@@ -86,11 +90,8 @@ class HumanValueModule(nn.Module):
         flat = self._flat_obs(obs)
         features = self.primitive_trunk(flat)
         primitive = self.primitive_head(features)
-        gain = nn.functional.softplus(self.gain_head(features.detach()))
+        gain = self.gain_from_features(features.detach())
         return primitive, gain, self.human_critic(flat)
 
     def primitive_parameters(self) -> list[nn.Parameter]:
         return [*self.primitive_trunk.parameters(), *self.primitive_head.parameters()]
-
-    def constructor_kwargs(self) -> dict[str, Any]:
-        return {"n_goals": self.n_goals, "normalize_images": self.normalize_images}

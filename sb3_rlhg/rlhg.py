@@ -277,29 +277,32 @@ class RLHG(PPO):
 
     def _read_human_infos(self, infos: list[dict[str, Any]]) -> tuple[np.ndarray, np.ndarray]:
         """``(human_reward (n_envs, K), human_present (n_envs,))`` from the step infos, checked."""
-        human_reward = np.zeros((len(infos), self.n_human_goals), dtype=np.float32)
-        human_present = np.ones(len(infos), dtype=np.float32)
-        for idx, info in enumerate(infos):
-            if "human_reward" not in info:
-                raise KeyError(
-                    f"{type(self).__name__} needs info['human_reward'] on every env step, but env slot {idx} gave none "
-                    f"(at timestep {self.num_timesteps}). PettingZoo games get it from the project's partner "
-                    "embedding, `wrappers.embed_partner` (or use the registered ids `rlhg/KAZ-v0`, `rlhg/Tag-v0`, "
-                    "`rlhg/Spread-v0`); a gymnasium env of your own must add it in `step()`."
-                )
-            value = np.asarray(info["human_reward"], dtype=np.float32).reshape(-1)
-            if value.shape != (self.n_human_goals,):
-                raise ValueError(
-                    f"info['human_reward'] from env slot {idx} has {value.size} goal(s) ({info['human_reward']!r}), "
-                    f"but the model was built for n_human_goals={self.n_human_goals}"
-                )
-            if not np.all(np.isfinite(value)):
-                raise ValueError(
-                    f"info['human_reward'] from env slot {idx} at timestep {self.num_timesteps} is not finite: "
-                    f"{info['human_reward']!r}. Nothing from this rollout was trained on."
-                )
-            human_reward[idx] = value
-            human_present[idx] = float(bool(info.get("human_present", True)))
+        rewards = [info.get("human_reward") for info in infos]
+        if any(reward is None for reward in rewards):
+            idx = next(i for i, reward in enumerate(rewards) if reward is None)
+            raise KeyError(
+                f"{type(self).__name__} needs info['human_reward'] on every env step, but env slot {idx} gave none "
+                f"(at timestep {self.num_timesteps}). PettingZoo games get it from the project's partner "
+                "embedding, `wrappers.embed_partner` (or use the registered ids `rlhg/KAZ-v0`, `rlhg/Tag-v0`, "
+                "`rlhg/Spread-v0`); a gymnasium env of your own must add it in `step()`."
+            )
+        try:
+            human_reward = np.asarray(rewards, dtype=np.float32).reshape(len(infos), -1)
+        except ValueError:  # ragged: some slot has another number of goals
+            human_reward = np.zeros((len(infos), 0), dtype=np.float32)
+        if human_reward.shape[1] != self.n_human_goals:
+            idx = next(i for i, r in enumerate(rewards) if np.size(r) != self.n_human_goals)
+            raise ValueError(
+                f"info['human_reward'] from env slot {idx} has {np.size(rewards[idx])} goal(s) ({rewards[idx]!r}), "
+                f"but the model was built for n_human_goals={self.n_human_goals}"
+            )
+        if not np.isfinite(human_reward).all():
+            idx = int(np.flatnonzero(~np.isfinite(human_reward).all(axis=1))[0])
+            raise ValueError(
+                f"info['human_reward'] from env slot {idx} at timestep {self.num_timesteps} is not finite: "
+                f"{rewards[idx]!r}. Nothing from this rollout was trained on."
+            )
+        human_present = np.array([info.get("human_present", True) for info in infos], dtype=np.float32)
         return human_reward, human_present
 
     def collect_rollouts(
@@ -354,7 +357,6 @@ class RLHG(PPO):
                 return False
 
             self._update_info_buffer(infos, dones)
-            self._update_human_episode_returns(human_reward, human_present, dones)
             n_steps += 1
 
             if isinstance(self.action_space, spaces.Discrete):
@@ -410,6 +412,7 @@ class RLHG(PPO):
         truncations: list[tuple[int, int, np.ndarray]],
     ) -> None:
         """Human values for every stored step, truncation bootstraps, then ``G^H`` (and in Stage II ``Â_H``)."""
+        self._record_human_episode_returns(buffer, dones)  # before the truncation bootstraps change the rewards
         primitive, gain_values, human_values = self._human_estimates(buffer.flat_observations())
         buffer.set_human_values(human_values, primitive, gain_values)
         last_primitive, _, last_human = self._human_estimates(last_obs)
@@ -424,12 +427,26 @@ class RLHG(PPO):
         else:
             buffer.compute_human_returns_and_advantage(last_human, dones, self.human_advantage, self.alpha, self.goal_weights)
 
-    def _update_human_episode_returns(self, human_reward: np.ndarray, human_present: np.ndarray, dones: np.ndarray) -> None:
-        self._episode_human_return += human_reward @ self.goal_weights
-        for idx in np.flatnonzero(dones):
-            if human_present[idx]:
-                self.human_ep_info_buffer.append(float(self._episode_human_return[idx]))
-            self._episode_human_return[idx] = 0.0
+    def _record_human_episode_returns(self, buffer: RLHGRolloutBuffer, last_dones: np.ndarray) -> None:
+        """
+        Undiscounted human return of each human-agent episode that ended in this rollout (for
+        ``human/ep_return_mean``), from the raw human rewards; episodes carry over between rollouts.
+        Done once per rollout rather than per step, to keep the rollout loop as cheap as PPO's.
+        """
+        weighted = buffer.human_rewards @ self.goal_weights  # (n_steps, n_envs)
+        ends = np.vstack([buffer.episode_starts[1:], last_dones[None].astype(np.float32)]) > 0
+        for idx in range(weighted.shape[1]):
+            carried = 0.0 if buffer.episode_starts[0, idx] else self._episode_human_return[idx]
+            cumulative = np.cumsum(weighted[:, idx]) + carried
+            end_steps = np.flatnonzero(ends[:, idx])
+            if end_steps.size == 0:
+                self._episode_human_return[idx] = cumulative[-1]
+                continue
+            at_ends = cumulative[end_steps]
+            episode_returns = np.diff(at_ends, prepend=0.0)
+            present = buffer.human_present[end_steps, idx] > 0
+            self.human_ep_info_buffer.extend(episode_returns[present].tolist())
+            self._episode_human_return[idx] = cumulative[-1] - at_ends[-1]
 
     # ------------------------------------------------------------------ updates
 

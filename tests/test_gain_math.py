@@ -2,6 +2,7 @@
 
 import gymnasium as gym
 import numpy as np
+import pytest
 import torch as th
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -62,14 +63,26 @@ def test_lambda_returns_match_forward_view_reference(r):
 def test_one_goal_lambda_returns_equal_sb3_task_gae(r):
     n_steps, n_envs = r["rewards"].shape[:2]
     buffer = RolloutBuffer(
-        n_steps, gym.spaces.Box(-1, 1, (1,)), gym.spaces.Discrete(2), "cpu", gae_lambda=r["lam"], gamma=r["gamma"], n_envs=n_envs
+        n_steps,
+        gym.spaces.Box(-1, 1, (1,)),
+        gym.spaces.Discrete(2),
+        "cpu",
+        gae_lambda=r["lam"],
+        gamma=r["gamma"],
+        n_envs=n_envs,
     )
     buffer.rewards = r["rewards"][..., 0].copy()
     buffer.values = r["values"][..., 0].copy()
     buffer.episode_starts = r["episode_starts"].copy()
     buffer.compute_returns_and_advantage(th.as_tensor(r["last_values"][:, 0]), r["last_dones"])
     advantages, returns = gain.lambda_returns(
-        r["rewards"][..., :1], r["values"][..., :1], r["episode_starts"], r["last_values"][:, :1], r["last_dones"], r["gamma"], r["lam"]
+        r["rewards"][..., :1],
+        r["values"][..., :1],
+        r["episode_starts"],
+        r["last_values"][:, :1],
+        r["last_dones"],
+        r["gamma"],
+        r["lam"],
     )
     np.testing.assert_allclose(advantages[..., 0], buffer.advantages, rtol=1e-5, atol=1e-5)
     np.testing.assert_allclose(returns[..., 0], buffer.returns, rtol=1e-5, atol=1e-5)
@@ -160,3 +173,28 @@ def test_rollout_buffer_bootstraps_truncated_human_returns_with_v_h():
     )
     # The task critic's target stays the task return.
     np.testing.assert_allclose(buffer.returns, buffer.task_advantages + buffer.values, rtol=1e-5, atol=1e-5)
+
+
+def test_logged_human_episode_returns_match_the_infos():
+    env = make_vec_env(lambda: CoinShareEnv(n_rounds=7, beta=0.6), n_envs=3, seed=5)
+    model = RLHG("MlpPolicy", env, human_advantage="hre", n_steps=20, batch_size=60, seed=0)
+    infos_seen = []
+    original_step = env.step
+
+    def recording_step(actions):
+        result = original_step(actions)
+        infos_seen.append(result)
+        return result
+
+    env.step = recording_step
+    model.learn(200)  # 4 rollouts of 20 steps, episodes of 7 crossing the rollout boundaries
+    expected, running = [], np.zeros(3)
+    for _, _, dones, infos in infos_seen:
+        for idx, info in enumerate(infos):
+            running[idx] += info["human_reward"][0]
+            if dones[idx]:
+                if info["human_present"]:
+                    expected.append(running[idx])
+                running[idx] = 0.0
+    assert 0 < len(expected) < 3 * 80 // 7
+    assert sorted(model.human_ep_info_buffer) == pytest.approx(sorted(expected))

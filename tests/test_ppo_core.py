@@ -3,12 +3,11 @@
 import numpy as np
 import pytest
 import torch as th
+from helpers import FAST_PPO
 from stable_baselines3 import PPO
 from stable_baselines3.common.env_util import make_vec_env
 
 from sb3_rlhg import HRE, RLHG, CoinShareEnv, gain
-
-from helpers import FAST_PPO
 
 
 def train(algo, **kwargs):

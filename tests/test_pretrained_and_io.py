@@ -57,8 +57,10 @@ def test_from_pretrained_widens_for_the_task_gate(pretrained, gate_value):
 
 def test_from_pretrained_rejects_mismatched_spaces(pretrained, tmp_path):
     ppo, _ = pretrained
-    other_actions = make_vec_env(lambda: gym.wrappers.TransformObservation(
-        _ThreeActionsAsFour(), lambda o: o, CoinShareEnv().observation_space), n_envs=1)
+    other_actions = make_vec_env(
+        lambda: gym.wrappers.TransformObservation(_ThreeActionsAsFour(), lambda o: o, CoinShareEnv().observation_space),
+        n_envs=1,
+    )
     with pytest.raises(ValueError, match="action space"):
         RLHG.from_pretrained(ppo, other_actions)
     narrower = make_vec_env(lambda: _ObsSlice(CoinShareEnv()), n_envs=1)

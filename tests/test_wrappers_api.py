@@ -116,3 +116,31 @@ def test_make_kwargs_reach_the_game() -> None:
         if term or trunc:
             break
     assert n == 17 and trunc
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_render_rgb_array(env_id: str) -> None:
+    env = gym.make(env_id, render_mode="rgb_array", **FAST[env_id])
+    env.reset(seed=0)
+    env.step(0)
+    frame = env.render()
+    assert isinstance(frame, np.ndarray) and frame.ndim == 3 and frame.shape[2] == 3 and frame.std() > 0
+    env.close()
+
+
+def test_embed_a_built_pettingzoo_env() -> None:
+    from mpe2 import simple_tag_v3
+    from pettingzoo.butterfly import knights_archers_zombies_v11
+
+    env = embed_partner(simple_tag_v3.parallel_env(num_adversaries=3, num_obstacles=2, max_cycles=20), "expert")
+    assert env.possible_agents == ["adversary_1", "adversary_2"] and env.max_cycles == 20
+    assert env.observation_space("adversary_1").shape == (16,)
+    parallel_api_test(env, num_cycles=30)
+    kaz = knights_archers_zombies_v11.parallel_env(num_archers=2, num_knights=1, max_zombies=5)
+    env = embed_partner(kaz, "expert")
+    assert env.game.env is kaz and env.partner.max_zombies == 5
+    assert env.possible_agents == ["archer_1", "knight_0"]
+    with pytest.raises(ValueError, match="continuous_actions=False"):
+        embed_partner(simple_tag_v3.parallel_env(continuous_actions=True))
+    with pytest.raises(ValueError, match="obs_method='vector'"):
+        embed_partner(knights_archers_zombies_v11.parallel_env(obs_method="vector-masked"))

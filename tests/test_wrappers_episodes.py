@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from wrappers import PolicyPartner, embed_partner, make_game
+from wrappers.partners import MPE_RIGHT
 
 
 class CountingPartner:
@@ -29,7 +30,7 @@ class CountingPartner:
 
 def test_agent_only_rate_is_one_minus_beta_and_filler_plays() -> None:
     beta, n = 0.7, 400
-    partner, filler = CountingPartner(MPE_RIGHT := 2), CountingPartner(1)
+    partner, filler = CountingPartner(MPE_RIGHT), CountingPartner(1)
     env = embed_partner("spread", partner, beta=beta, filler=filler, max_cycles=3)
     agent_only = 0
     for ep in range(n):
@@ -53,7 +54,7 @@ def test_agent_only_rate_is_one_minus_beta_and_filler_plays() -> None:
 
 def test_filler_moves_the_human_seat() -> None:
     # the filler's actions really drive the seat: always-right moves agent_0 to larger x
-    env = embed_partner("spread", CountingPartner(0), beta=0.0, filler=CountingPartner(MPE_RIGHT := 2), max_cycles=10)
+    env = embed_partner("spread", CountingPartner(0), beta=0.0, filler=CountingPartner(MPE_RIGHT), max_cycles=10)
     env.reset(seed=0)
     world = env.game.env.unwrapped.world
     x0 = world.agents[0].state.p_pos[0]
@@ -192,7 +193,9 @@ def test_policy_partner_observation_mismatch(tmp_path: Any) -> None:
     model = PPO("MlpPolicy", SpacesEnv(18, 5), n_steps=16, batch_size=16, device="cpu")
     model.save(tmp_path / "spread3.zip")
     partner = PolicyPartner.load(str(tmp_path / "spread3.zip"))
-    with pytest.raises(ValueError, match=r"observation space .*\(18,\).* does not match seat 'adversary_0': expected shape \(12,\)"):
+    with pytest.raises(
+        ValueError, match=r"observation space .*\(18,\).* does not match seat 'adversary_0': expected shape \(12,\)"
+    ):
         embed_partner("tag", partner)
 
 

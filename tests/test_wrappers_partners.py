@@ -31,7 +31,7 @@ def human_score(game: str, level: str, settings: dict, idle: int, episodes: int)
         env.reset(seed=ep)
         total = 0.0
         while env.agents:
-            _, _, _, _, infos = env.step({a: idle for a in env.agents})
+            _, _, _, _, infos = env.step(dict.fromkeys(env.agents, idle))
             total += float(next(iter(infos.values()))["human_reward"][0]) if infos else 0.0
         totals.append(total)
     return np.array(totals)
@@ -147,7 +147,9 @@ def test_policy_partner_with_gate(tmp_path: Any) -> None:
 def test_policy_partner_action_space_mismatch(tmp_path: Any) -> None:
     model = PPO("MlpPolicy", SpacesEnv(12, 6), device="cpu")
     model.save(tmp_path / "six.zip")
-    with pytest.raises(ValueError, match=r"action space Discrete\(6\) does not match seat 'adversary_0': expected Discrete\(5\)"):
+    with pytest.raises(
+        ValueError, match=r"action space Discrete\(6\) does not match seat 'adversary_0': expected Discrete\(5\)"
+    ):
         embed_partner("tag", PolicyPartner.load(str(tmp_path / "six.zip")))
 
 
@@ -163,3 +165,22 @@ def test_random_partner_is_seeded() -> None:
         return out
 
     np.testing.assert_array_equal(positions(3), positions(3))
+
+
+def test_stochastic_policy_partner_is_seeded_and_leaves_torch_rng_alone(tmp_path: Any) -> None:
+    model = PPO("MlpPolicy", SpacesEnv(12, 5), seed=0, device="cpu")
+    model.save(tmp_path / "m.zip")
+    partner = PolicyPartner.load(str(tmp_path / "m.zip"), deterministic=False)
+    obs = np.zeros(12, np.float32)
+
+    def draws(seed: int) -> list[int]:
+        partner.reset(seed)
+        return [partner(obs, {}) for _ in range(40)]
+
+    th.manual_seed(123)
+    expected_next = th.rand(1)
+    th.manual_seed(123)
+    first = draws(1)
+    assert th.rand(1) == expected_next  # the learner's torch stream is untouched
+    assert draws(1) == first and draws(2) != first
+    assert len(set(first)) > 1  # an untrained policy is near uniform: it really samples

@@ -116,3 +116,25 @@ def test_spread_closeness_and_task_match_raw_game(N: int) -> None:
             assert rewards[t][seat] == pytest.approx(raw_rewards[seat])
     assert len(joint) == 25
     assert max(closeness) > 0
+
+
+@pytest.mark.parametrize(("game", "settings"), [("kaz", {"max_cycles": 300}), ("tag", {"max_cycles": 100})])
+def test_team_counts_include_the_human(game: str, settings: dict) -> None:
+    # the task counts every kill/tag of the team, so it is never below the human's own count
+    env = embed_partner(game, "expert", **settings)
+    rng = np.random.default_rng(0)
+    for seed in range(3):
+        _, infos, rewards = record_episode(env, seed, lambda a, o: int(rng.integers(env.action_space(a).n)))
+        for info, reward in zip(infos, rewards, strict=True):
+            for seat in info:
+                assert 0 <= info[seat]["human_reward"][0] <= reward[seat]
+
+
+def test_spread_closeness_is_bounded_and_peaks_on_the_landmark() -> None:
+    env = embed_partner("spread", "expert", max_cycles=25)
+    values = []
+    for seed in range(5):
+        _, infos, _ = record_episode(env, seed, lambda a, o: 0)
+        values += [i["agent_1"]["human_reward"][0] for i in infos]
+    assert min(values) >= 0.0 and max(values) <= 1.0
+    assert max(values) > 0.9  # the expert reaches its landmark

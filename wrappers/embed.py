@@ -90,6 +90,7 @@ class PartnerEmbeddedEnv(ParallelEnv):
             "name": f"rlhg_{game.name}_v0",
             "is_parallelizable": True,
             "render_modes": self._env.metadata.get("render_modes", []),
+            "render_fps": self._env.metadata.get("render_fps"),
         }
         self.render_mode = getattr(self._env, "render_mode", None)
         self.num_goals = game.num_goals
@@ -105,7 +106,8 @@ class PartnerEmbeddedEnv(ParallelEnv):
             return self.game.scripted_partner(spec, self.human_seat)
         if not callable(spec) or not hasattr(spec, "reset"):
             raise TypeError(
-                f"{role}={spec!r} is not a partner: expected a level name or an object with __call__(obs, info) and reset(seed)"
+                f"{role}={spec!r} is not a partner: "
+                "expected a level name or an object with __call__(obs, info) and reset(seed)"
             )
         if hasattr(spec, "check_spaces"):
             spec.check_spaces(

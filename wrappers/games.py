@@ -7,7 +7,10 @@ Games (all real PettingZoo / mpe2 games, nothing re-implemented):
   Human goal: zombies killed by the human's arrows; task: zombies killed by the team.
 - ``tag``: ``mpe2.simple_tag_v3`` (discrete), 2 predators, 1 scripted fleeing prey, 1 obstacle,
   human ``adversary_0``. Human goal: prey the human touches this step; task: prey touched by any
-  predator this step (contact steps, the unit simple_tag rewards).
+  predator this step (contact steps, the unit simple_tag rewards). Defaults ``prey_max_speed=0.7``,
+  ``max_cycles=100`` were chosen for a dense human signal: measured over 50 episodes (seeds 0-49)
+  with an idle AI predator, an expert human tags 14.9 +- 4.1 steps per episode (every episode has
+  tags), a novice 3.7 +- 2.3 (92 % of episodes); at simple_tag's own prey speed 1.3: 7.2 and 1.9.
 - ``spread``: ``mpe2.simple_spread_v3``, human ``agent_0``. Human goal: ``max(0, 1 - d / radius)``
   with ``d`` the human's distance to its preferred landmark; task: PettingZoo's own reward of
   each AI seat.
@@ -27,7 +30,7 @@ from wrappers.partners import (
     Skill,
     SpreadGoerPartner,
     TagChaserPartner,
-    _mpe_move,
+    mpe_move,
 )
 
 TaskReward = float | dict[str, float]
@@ -38,6 +41,7 @@ class Game:
 
     :param max_cycles: episode length (steps of the parallel env)
     :param env: an already built PettingZoo ParallelEnv of this game to use instead of building one
+    :param render_mode: the game's render mode (``None``, ``"rgb_array"``, ``"human"``)
     """
 
     name: str = ""
@@ -45,8 +49,9 @@ class Game:
     #: number of human goals K (``human_reward`` has shape (K,))
     num_goals: int = 1
 
-    def __init__(self, max_cycles: int, env: ParallelEnv | None = None) -> None:
+    def __init__(self, max_cycles: int, env: ParallelEnv | None = None, render_mode: str | None = None) -> None:
         self.max_cycles = max_cycles
+        self.render_mode = render_mode
         self.env = self.make_env() if env is None else env
 
     def make_env(self) -> ParallelEnv:
@@ -113,6 +118,7 @@ class KAZGame(Game):
     :param killable_knights: whether zombies kill knights
     :param line_death: whether touching the top/bottom border kills
     :param env: an already built ``knights_archers_zombies_v11.parallel_env`` with these settings
+    :param render_mode: the game's render mode
     """
 
     name = "kaz"
@@ -130,24 +136,27 @@ class KAZGame(Game):
         killable_knights: bool = True,
         line_death: bool = False,
         env: ParallelEnv | None = None,
+        render_mode: str | None = None,
     ) -> None:
-        self.settings = dict(
-            num_archers=num_archers,
-            num_knights=num_knights,
-            spawn_delay=spawn_delay,
-            max_zombies=max_zombies,
-            max_arrows=max_arrows,
-            killable_archers=killable_archers,
-            killable_knights=killable_knights,
-            line_death=line_death,
-        )
-        super().__init__(max_cycles, env)
+        self.settings = {
+            "num_archers": num_archers,
+            "num_knights": num_knights,
+            "spawn_delay": spawn_delay,
+            "max_zombies": max_zombies,
+            "max_arrows": max_arrows,
+            "killable_archers": killable_archers,
+            "killable_knights": killable_knights,
+            "line_death": line_death,
+        }
+        super().__init__(max_cycles, env, render_mode)
         self._scores_before: dict[str, int] = {}
 
     def make_env(self) -> ParallelEnv:
         from pettingzoo.butterfly import knights_archers_zombies_v11
 
-        return knights_archers_zombies_v11.parallel_env(obs_method="vector", max_cycles=self.max_cycles, **self.settings)
+        return knights_archers_zombies_v11.parallel_env(
+            obs_method="vector", max_cycles=self.max_cycles, render_mode=self.render_mode, **self.settings
+        )
 
     def _players(self) -> dict[str, Any]:
         return self.env.unwrapped.agent_map
@@ -193,6 +202,7 @@ class TagGame(Game):
     :param prey_noise: probability that the prey takes a random action
     :param prey_border: beyond this |coordinate| the prey steers back towards the centre
     :param env: an already built ``simple_tag_v3.parallel_env`` with these settings (its prey speed is set)
+    :param render_mode: the game's render mode
     """
 
     name = "tag"
@@ -208,13 +218,14 @@ class TagGame(Game):
         prey_noise: float = 0.1,
         prey_border: float = 0.8,
         env: ParallelEnv | None = None,
+        render_mode: str | None = None,
     ) -> None:
-        self.settings = dict(num_adversaries=num_adversaries, num_good=num_good, num_obstacles=num_obstacles)
+        self.settings = {"num_adversaries": num_adversaries, "num_good": num_good, "num_obstacles": num_obstacles}
         self.prey_max_speed = prey_max_speed
         self.prey_noise = prey_noise
         self.prey_border = prey_border
         self.prey_rng = np.random.default_rng()
-        super().__init__(max_cycles, env)
+        super().__init__(max_cycles, env, render_mode)
         world = self.env.unwrapped.world
         for agent in world.agents:
             if not agent.adversary:
@@ -223,7 +234,9 @@ class TagGame(Game):
     def make_env(self) -> ParallelEnv:
         from mpe2 import simple_tag_v3
 
-        return simple_tag_v3.parallel_env(continuous_actions=False, max_cycles=self.max_cycles, **self.settings)
+        return simple_tag_v3.parallel_env(
+            continuous_actions=False, max_cycles=self.max_cycles, render_mode=self.render_mode, **self.settings
+        )
 
     @property
     def npc_seats(self) -> tuple[str, ...]:
@@ -245,7 +258,7 @@ class TagGame(Game):
         # steer back in near the border instead of running off (simple_tag penalises the prey there)
         over = np.abs(pos) > self.prey_border
         away[over] = -np.sign(pos[over]) * 2.0
-        return _mpe_move(away)
+        return mpe_move(away)
 
     def npc_actions(self, observations: dict[str, Any]) -> dict[str, Any]:
         return {seat: self._prey_action(observations[seat]) for seat in self.npc_seats if seat in observations}
@@ -283,6 +296,7 @@ class SpreadGame(Game):
     :param preferred_landmark: index of the human's landmark
     :param radius: the human reward is ``max(0, 1 - d / radius)`` (1 on the landmark, 0 beyond radius)
     :param env: an already built ``simple_spread_v3.parallel_env`` with these settings
+    :param render_mode: the game's render mode
     """
 
     name = "spread"
@@ -296,6 +310,7 @@ class SpreadGame(Game):
         preferred_landmark: int = 0,
         radius: float = 0.5,
         env: ParallelEnv | None = None,
+        render_mode: str | None = None,
     ) -> None:
         if not 0 <= preferred_landmark < N:
             raise ValueError(
@@ -305,13 +320,17 @@ class SpreadGame(Game):
         self.local_ratio = local_ratio
         self.preferred_landmark = preferred_landmark
         self.radius = radius
-        super().__init__(max_cycles, env)
+        super().__init__(max_cycles, env, render_mode)
 
     def make_env(self) -> ParallelEnv:
         from mpe2 import simple_spread_v3
 
         return simple_spread_v3.parallel_env(
-            N=self.N, local_ratio=self.local_ratio, max_cycles=self.max_cycles, continuous_actions=False
+            N=self.N,
+            local_ratio=self.local_ratio,
+            max_cycles=self.max_cycles,
+            continuous_actions=False,
+            render_mode=self.render_mode,
         )
 
     def distance(self, seat: str) -> float:
@@ -351,10 +370,20 @@ def make_game(name: str, **kwargs: Any) -> Game:
 
 # constructor kwargs of the PettingZoo envs that each Game takes over when given a built env
 _ENV_SETTINGS = {
-    "kaz": ("num_archers", "num_knights", "spawn_delay", "max_zombies", "max_arrows", "max_cycles", "killable_archers",
-            "killable_knights", "line_death"),
-    "tag": ("num_adversaries", "num_good", "num_obstacles", "max_cycles"),
-    "spread": ("N", "local_ratio", "max_cycles"),
+    "kaz": (
+        "num_archers",
+        "num_knights",
+        "spawn_delay",
+        "max_zombies",
+        "max_arrows",
+        "max_cycles",
+        "killable_archers",
+        "killable_knights",
+        "line_death",
+        "render_mode",
+    ),
+    "tag": ("num_adversaries", "num_good", "num_obstacles", "max_cycles", "render_mode"),
+    "spread": ("N", "local_ratio", "max_cycles", "render_mode"),
 }
 
 

@@ -198,7 +198,7 @@ class KAZArcherPartner(ScriptedPartner):
         return KAZ_TURN_CW if angle > 0 else KAZ_TURN_CCW
 
 
-def _mpe_move(direction: np.ndarray, deadzone: float = 0.0) -> int:
+def mpe_move(direction: np.ndarray, deadzone: float = 0.0) -> int:
     """Discrete MPE action that best follows ``direction`` (one axis at a time)."""
     if np.abs(direction).max() <= deadzone:
         return MPE_NOOP
@@ -249,7 +249,7 @@ class TagChaserPartner(ScriptedPartner):
             target += 0.5 * seen[self.prey_vel_at : self.prey_vel_at + 2] - 0.3 * vel
         if self.skill.aim_noise > 0 and self.rng.random() < 0.1:
             self._aim_offset = self.rng.normal(0.0, self.skill.aim_noise, size=2)
-        return _mpe_move(target + self._aim_offset)
+        return mpe_move(target + self._aim_offset)
 
 
 class SpreadGoerPartner(ScriptedPartner):
@@ -285,7 +285,7 @@ class SpreadGoerPartner(ScriptedPartner):
         if self.skill.lead:
             # damp our own velocity so that we stop on the landmark instead of overshooting
             target = target - 0.35 * vel
-        return _mpe_move(target, deadzone=0.03)
+        return mpe_move(target, deadzone=0.03)
 
 
 def _flat_dim(space: spaces.Space) -> int:
@@ -299,7 +299,8 @@ class PolicyPartner:
     (see :func:`wrappers.embed.embed_partner`), pass ``gate`` to append that value.
 
     :param policy: an SB3 ``BasePolicy`` (or a model whose ``.policy`` is one)
-    :param deterministic: use the most likely action instead of sampling
+    :param deterministic: use the most likely action instead of sampling (sampling uses the
+        partner's own generator, seeded by ``reset``)
     :param gate: value appended to the flattened observation (``None``: append nothing)
     """
 
@@ -313,7 +314,12 @@ class PolicyPartner:
         self.gate = gate
         self.observation_space = self.policy.observation_space
         self.action_space = self.policy.action_space
+        if not isinstance(self.action_space, spaces.Discrete):
+            raise ValueError(
+                f"PolicyPartner needs a Discrete action space (the games' seats are Discrete), got {self.action_space}"
+            )
         self.name = type(self.policy).__name__
+        self.rng = np.random.default_rng()
 
     @classmethod
     def load(
@@ -330,9 +336,13 @@ class PolicyPartner:
         the hyperparameters in the ``data`` JSON, where non-JSON objects (spaces, schedules, the
         policy class, ``policy_kwargs`` with e.g. ``activation_fn``) are cloudpickled. Unpickling
         can run arbitrary code, so every pickled entry is replaced through SB3's
-        ``custom_objects``: the spaces are rebuilt from their readable ``_shape``/``n`` fields, the
-        policy class defaults to ``ActorCriticPolicy`` and ``policy_kwargs`` must be passed when
-        they were pickled. A freshly built policy then loads the state dict.
+        ``custom_objects`` (``cloudpickle.loads`` is never called): the spaces are rebuilt from their
+        readable ``_shape``/``n`` fields (Box bounds become +-inf, which MLP policies ignore), and a
+        freshly built policy loads the state dict. What only exists as a pickle cannot be recovered
+        and must be passed: the policy class if it is not ``ActorCriticPolicy`` (e.g.
+        ``MultiInputPolicy`` or a custom class) and ``policy_kwargs`` when they hold classes or
+        functions (``activation_fn``, ``features_extractor_class``, ...); plain ones such as
+        ``net_arch`` are read from the JSON.
 
         :param path: path of the ``.zip`` written by ``model.save``
         :param policy_class: the SB3 policy class (default ``ActorCriticPolicy``)
@@ -367,11 +377,8 @@ class PolicyPartner:
         return cls(policy, deterministic=deterministic, gate=gate)
 
     def reset(self, seed: int | None = None) -> None:
-        """Seed torch's sampler (only matters when ``deterministic=False``)."""
-        if seed is not None:
-            import torch as th
-
-            th.manual_seed(seed)
+        """Seed the partner's own action sampler (torch's global RNG is left alone: it is the learner's)."""
+        self.rng = np.random.default_rng(seed)
 
     def check_spaces(self, seat: str, observation_space: spaces.Space, action_space: spaces.Space) -> None:
         """Raise ``ValueError`` if the policy's spaces do not fit the seat."""
@@ -388,14 +395,20 @@ class PolicyPartner:
             raise ValueError(
                 f"PolicyPartner action space {self.action_space} does not match seat '{seat}': expected {action_space}"
             )
-        self._seat_space = observation_space
 
     def __call__(self, obs: Any, info: dict[str, Any]) -> int:
+        import torch as th
+
         flat = np.asarray(obs, dtype=np.float32).reshape(-1)
         if self.gate is not None:
             flat = np.append(flat, np.float32(self.gate))
-        action, _ = self.policy.predict(flat, deterministic=self.deterministic)
-        return int(action)
+        if self.deterministic:
+            action, _ = self.policy.predict(flat, deterministic=True)
+            return int(action)
+        obs_tensor, _ = self.policy.obs_to_tensor(flat)
+        with th.no_grad():
+            probs = self.policy.get_distribution(obs_tensor).distribution.probs[0].cpu().numpy().astype(np.float64)
+        return int(self.rng.choice(len(probs), p=probs / probs.sum()))
 
     def __repr__(self) -> str:
         return f"PolicyPartner({self.name}, deterministic={self.deterministic}, gate={self.gate})"

@@ -22,21 +22,21 @@ class SingleAIEnv(gym.Env):
     ``info["human_present"]`` are in every step's info, including the last. Episodes that hit the
     time limit end with ``truncated=True``; game overs (or the AI seat dying) with ``terminated=True``.
 
-    :param game: ``"kaz"``, ``"tag"`` or ``"spread"``
+    :param game: ``"kaz"``, ``"tag"``, ``"spread"``, a :class:`wrappers.games.Game` or a built PettingZoo env
     :param partner: a level (``"novice"``, ``"expert"``, ``"random"``) or a partner object
     :param beta: probability that an episode is human-agent, in [0, 1]
     :param filler: plays the human's seat in agent-only episodes; required when ``beta < 1``
     :param human_seat: the human's seat (default: the game's)
     :param task_gate: append the human-present flag to the observation (default: ``beta < 1``)
-    :param render_mode: unused except for being reported (the games render with their own mode)
+    :param render_mode: the game's render mode (``None``, ``"rgb_array"``, ``"human"``)
     :param game_kwargs: game settings, e.g. ``max_cycles`` (see :mod:`wrappers.games`)
     """
 
-    metadata: dict[str, Any] = {"render_modes": []}
+    metadata: dict[str, Any] = {"render_modes": ["human", "rgb_array"]}
 
     def __init__(
         self,
-        game: str = "kaz",
+        game: Any = "kaz",
         partner: Any = "expert",
         beta: float = 1.0,
         filler: Any = None,
@@ -46,7 +46,14 @@ class SingleAIEnv(gym.Env):
         **game_kwargs: Any,
     ) -> None:
         self.embedded: PartnerEmbeddedEnv = embed_partner(
-            game, partner, beta=beta, filler=filler, human_seat=human_seat, task_gate=task_gate, **game_kwargs
+            game,
+            partner,
+            beta=beta,
+            filler=filler,
+            human_seat=human_seat,
+            task_gate=task_gate,
+            **({} if render_mode is None else {"render_mode": render_mode}),
+            **game_kwargs,
         )
         if len(self.embedded.possible_agents) != 1:
             raise ValueError(
@@ -57,6 +64,7 @@ class SingleAIEnv(gym.Env):
         self.observation_space = self.embedded.observation_space(self.seat)
         self.action_space = self.embedded.action_space(self.seat)
         self.render_mode = render_mode
+        self.metadata = {**self.metadata, "render_fps": self.embedded.metadata.get("render_fps")}
         self._last_obs = np.zeros(self.observation_space.shape, dtype=np.float32)
 
     @property

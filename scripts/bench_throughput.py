@@ -1,0 +1,85 @@
+"""
+Steps per second of stock PPO and of RLHG Stage II with identical settings on the same env,
+interleaved in one run (short blocks in rotating order), one torch thread. A second, identical
+PPO runs beside them as a noise floor: its ratio to the first shows how much of any difference is
+the machine (these VMs vary by +-20 % from block to block).
+
+    .venv/bin/python scripts/bench_throughput.py                      # CoinShare (the env costs ~nothing: worst case)
+    .venv/bin/python scripts/bench_throughput.py --env rlhg/KAZ-v0    # any registered id with info["human_reward"]
+
+The last line is ``rlhg/ppo steps-per-second ratio: X.XX`` (median over rounds of the per-round ratios).
+"""
+
+import argparse
+import importlib
+import statistics
+import time
+
+import numpy as np
+import torch as th
+from stable_baselines3 import PPO
+from stable_baselines3.common.env_util import make_vec_env
+
+import sb3_rlhg  # noqa: F401  (registers rlhg/CoinShare-v0)
+from sb3_rlhg import RLHG
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--env", default="rlhg/CoinShare-v0", help="gymnasium id")
+    parser.add_argument("--import", dest="imports", nargs="*", default=[], help="modules that register the id (e.g. wrappers)")
+    parser.add_argument("--n-envs", type=int, default=4)
+    parser.add_argument("--n-steps", type=int, default=512)
+    parser.add_argument("--batch-size", type=int, default=256)
+    parser.add_argument("--n-epochs", type=int, default=4)
+    parser.add_argument("--block", type=int, default=None, help="timesteps per timed block (default: 2 rollouts)")
+    parser.add_argument("--rounds", type=int, default=24)
+    parser.add_argument("--alpha", type=float, default=2.0)
+    args = parser.parse_args()
+    th.set_num_threads(1)
+    for module in args.imports:
+        importlib.import_module(module)
+
+    hyperparameters = {"n_steps": args.n_steps, "batch_size": args.batch_size, "n_epochs": args.n_epochs, "seed": 0}
+    block = args.block or 2 * args.n_steps * args.n_envs
+    models = {
+        "ppo": PPO("MlpPolicy", make_vec_env(args.env, n_envs=args.n_envs, seed=0), **hyperparameters),
+        "ppo_again": PPO("MlpPolicy", make_vec_env(args.env, n_envs=args.n_envs, seed=0), **hyperparameters),
+    }
+    rlhg = RLHG.from_pretrained(models["ppo"], make_vec_env(args.env, n_envs=args.n_envs, seed=0), alpha=args.alpha, seed=0)
+    rlhg.estimate_primitive_value(args.n_steps * args.n_envs)  # Stage I once, untimed: the benchmark is Stage II
+    models["rlhg"] = rlhg
+    for model in models.values():  # warm-up (first-call overheads), untimed
+        model.learn(args.n_steps * args.n_envs)
+
+    def steps_per_second(model) -> float:
+        # CPU time of this single-threaded process: less disturbed by other VMs than wall time.
+        start = time.process_time()
+        model.learn(block, reset_num_timesteps=False)
+        return block / (time.process_time() - start)
+
+    names = list(models)
+    rlhg_ratios, noise_ratios = [], []
+    for round_index in range(args.rounds):
+        order = names[round_index % 3 :] + names[: round_index % 3]
+        sps = {name: steps_per_second(models[name]) for name in order}
+        rlhg_ratios.append(sps["rlhg"] / sps["ppo"])
+        noise_ratios.append(sps["ppo_again"] / sps["ppo"])
+        print(
+            f"round {round_index:2d}: ppo {sps['ppo']:7.0f}  ppo_again {sps['ppo_again']:7.0f}  rlhg {sps['rlhg']:7.0f} "
+            f"steps/s   rlhg/ppo {rlhg_ratios[-1]:.3f}"
+        )
+    print(
+        f"env {args.env}, n_envs {args.n_envs}, n_steps {args.n_steps}, batch {args.batch_size}, epochs {args.n_epochs}, "
+        f"block {block} steps, {args.rounds} rounds"
+    )
+    print(
+        f"noise floor: ppo_again/ppo median {statistics.median(noise_ratios):.3f} "
+        f"(quartiles {np.quantile(noise_ratios, 0.25):.3f}..{np.quantile(noise_ratios, 0.75):.3f})"
+    )
+    print(f"rlhg/ppo quartiles {np.quantile(rlhg_ratios, 0.25):.3f}..{np.quantile(rlhg_ratios, 0.75):.3f}")
+    print(f"rlhg/ppo steps-per-second ratio: {statistics.median(rlhg_ratios):.2f}")
+
+
+if __name__ == "__main__":
+    main()
