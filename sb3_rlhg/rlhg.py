@@ -277,17 +277,18 @@ class RLHG(PPO):
 
     def _read_human_infos(self, infos: list[dict[str, Any]]) -> tuple[np.ndarray, np.ndarray]:
         """``(human_reward (n_envs, K), human_present (n_envs,))`` from the step infos, checked."""
-        rewards = [info.get("human_reward") for info in infos]
-        if any(reward is None for reward in rewards):
-            idx = next(i for i, reward in enumerate(rewards) if reward is None)
+        try:
+            rewards = [info["human_reward"] for info in infos]
+        except KeyError:
+            idx = next(i for i, info in enumerate(infos) if "human_reward" not in info)
             raise KeyError(
                 f"{type(self).__name__} needs info['human_reward'] on every env step, but env slot {idx} gave none "
                 f"(at timestep {self.num_timesteps}). PettingZoo games get it from the project's partner "
                 "embedding, `wrappers.embed_partner` (or use the registered ids `rlhg/KAZ-v0`, `rlhg/Tag-v0`, "
                 "`rlhg/Spread-v0`); a gymnasium env of your own must add it in `step()`."
-            )
+            ) from None
         try:
-            human_reward = np.asarray(rewards, dtype=np.float32).reshape(len(infos), -1)
+            human_reward = np.array(rewards, dtype=np.float32).reshape(len(infos), -1)
         except ValueError:  # ragged: some slot has another number of goals
             human_reward = np.zeros((len(infos), 0), dtype=np.float32)
         if human_reward.shape[1] != self.n_human_goals:

@@ -15,24 +15,12 @@ import time
 import matplotlib
 import numpy as np
 import torch as th
-from stable_baselines3.common.env_util import make_vec_env
+from game_presets import GAMES
 
-from sb3_rlhg import CoinShareEnv
 from sb3_rlhg.experiment import PipelineResult, format_table, pretrain_and_finetune, summarize
 from sb3_rlhg.plotting import plot_agent_comparison
 
 matplotlib.use("Agg")
-
-# The game and the budgets under which PPO learns it (see tests/test_stages.py and scripts/benchmark_learning.py).
-GAMES = {
-    "CoinShare": {
-        "make_env": lambda seed: make_vec_env(CoinShareEnv, n_envs=4, seed=seed),
-        "ppo_kwargs": {"n_steps": 256, "batch_size": 256, "n_epochs": 4, "learning_rate": 1e-3},
-        "pretrain_timesteps": 40_000,
-        "finetune_timesteps": 80_000,
-        "primitive_value_timesteps": 10_000,
-    },
-}
 
 
 def main() -> None:
@@ -60,6 +48,7 @@ def main() -> None:
                 primitive_value_timesteps=int(game["primitive_value_timesteps"] * args.scale),
                 eval_episodes=args.eval_episodes,
                 ppo_kwargs=game["ppo_kwargs"],
+                rlhg_kwargs=game["rlhg_kwargs"],
                 out_dir=args.out / "models",
                 progress_bar=not args.no_progress_bar,
             )

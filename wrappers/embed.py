@@ -12,6 +12,7 @@ Observations of AI seats are flattened to float32; with the task gate on, a 0/1 
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -100,6 +101,26 @@ class PartnerEmbeddedEnv(ParallelEnv):
         self._seat_player: Any = self.partner
         self._last_obs: dict[str, Any] = {}
         self._human_info: dict[str, Any] = {}
+        self._seat_observers: list[Callable[[dict[str, Any]], None]] = []
+
+    def add_seat_observer(self, observer: Callable[[dict[str, Any]], None]) -> None:
+        """Call ``observer(event)`` at every reset and every step the human's seat acts in.
+
+        Used by :class:`wrappers.recording.DemoRecorder` to record demonstrations. Events are dicts:
+        ``{"kind": "reset", "seed", "human_present"}`` after the game's reset, and
+        ``{"kind": "step", "obs", "action", "reward", "human_reward", "terminated", "truncated",
+        "human_present"}`` after a step, where ``obs`` is the seat's observation the action was
+        chosen on, ``reward`` the game's own reward of the seat and ``human_reward`` the (K,) human
+        reward of the step.
+
+        :param observer: the callback
+        """
+        self._seat_observers.append(observer)
+
+    @property
+    def n_human_goals(self) -> int:
+        """Number of human goals K (the length of ``info["human_reward"]``); RLHG reads it."""
+        return self.num_goals
 
     def _make_partner(self, spec: Any, role: str) -> Any:
         if isinstance(spec, str):
@@ -151,6 +172,8 @@ class PartnerEmbeddedEnv(ParallelEnv):
         self._last_obs = obs
         self._human_info = dict(infos.get(self.human_seat, {}))
         self.agents = [a for a in self._env.agents if a in self._observation_spaces]
+        for observer in self._seat_observers:
+            observer({"kind": "reset", "seed": game_seed, "human_present": self.human_present})
         zeros = np.zeros(self.num_goals, dtype=np.float32)
         return {a: self._ai_obs(obs[a]) for a in self.agents}, {a: self._info(zeros) for a in self.agents}
 
@@ -191,6 +214,19 @@ class PartnerEmbeddedEnv(ParallelEnv):
         self.game.before_step()
         obs, rewards, terms, truncs, infos = self._env.step(full)
         human_reward, task = self.game.after_step(self.human_seat, rewards, stepped)
+        if self._seat_observers and self.human_seat in full:
+            event = {
+                "kind": "step",
+                "obs": self._last_obs[self.human_seat],
+                "action": full[self.human_seat],
+                "reward": float(rewards.get(self.human_seat, 0.0)),
+                "human_reward": human_reward.copy(),
+                "terminated": bool(terms.get(self.human_seat, False)),
+                "truncated": bool(truncs.get(self.human_seat, False)),
+                "human_present": self.human_present,
+            }
+            for observer in self._seat_observers:
+                observer(event)
         self._last_obs = obs
         if self.human_seat in infos:
             self._human_info = dict(infos[self.human_seat])

@@ -68,6 +68,16 @@ class SingleAIEnv(gym.Env):
         self._last_obs = np.zeros(self.observation_space.shape, dtype=np.float32)
 
     @property
+    def n_human_goals(self) -> int:
+        """Number of human goals K; RLHG reads it to size its human value heads."""
+        return self.embedded.n_human_goals
+
+    @property
+    def beta(self) -> float:
+        """Probability that an episode is human-agent; RLHG records it with the model."""
+        return self.embedded.beta
+
+    @property
     def human_present(self) -> bool:
         """Whether the current episode is human-agent."""
         return self.embedded.human_present

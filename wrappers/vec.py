@@ -83,3 +83,49 @@ def make_vec_env(
     if monitor:
         vec_env = VecMonitor(vec_env, **(monitor_kwargs or {}))
     return vec_env
+
+
+def make_team_vec_env(
+    game: str = "kaz",
+    n_envs: int = 1,
+    seed: int | None = None,
+    partner: Any = "expert",
+    beta: float = 1.0,
+    filler: Any = None,
+    task_gate: bool | None = None,
+    human_seat: str | None = None,
+    **game_kwargs: Any,
+) -> VecEnv:
+    """
+    Several AI teammates and one embedded human partner, as one parameter-shared SB3 ``VecEnv``
+    (one slot per AI seat per copy). The showcase: ``make_team_vec_env("kaz", num_archers=4)``,
+    a human archer and three AI archers.
+
+    :param game: ``"kaz"``, ``"tag"`` or ``"spread"``
+    :param n_envs: copies of the game
+    :param seed: seed of the copies (copy ``i`` gets ``seed + i``)
+    :param partner: the human seat's partner: a level name, or a partner object (deep-copied per
+        copy, since partners keep per-episode state such as reaction delays)
+    :param beta: probability that an episode is human-agent
+    :param filler: the agent-only seat filler (required when ``beta < 1``; deep-copied per copy)
+    :param task_gate: append the human-present flag to the AI observations (default: ``beta < 1``)
+    :param human_seat: the human's seat (default: the game's)
+    :param game_kwargs: game settings, e.g. ``num_archers``, ``max_cycles``
+    """
+    from copy import deepcopy
+
+    from wrappers.embed import embed_partner
+
+    def make_copy() -> ParallelEnv:
+        return embed_partner(
+            game,
+            partner if isinstance(partner, str) else deepcopy(partner),
+            beta=beta,
+            filler=filler if filler is None or isinstance(filler, str) else deepcopy(filler),
+            task_gate=task_gate,
+            human_seat=human_seat,
+            **game_kwargs,
+        )
+
+    # KAZ archers can die before the game ends: their slots then see black death (zeros, no reward).
+    return make_vec_env(make_copy, n_envs=n_envs, seed=seed, black_death=game == "kaz")
