@@ -42,7 +42,9 @@ def test_csv_log_has_the_human_keys(tmp_path):
 
 def test_tensorboard_and_progress_bar(tmp_path):
     env = make_vec_env(CoinShareEnv, n_envs=2, seed=0)
-    model = RLHG.from_pretrained(PPO("MlpPolicy", env, **FAST_PPO), env, primitive_value_timesteps=128, tensorboard_log=str(tmp_path))
+    model = RLHG.from_pretrained(
+        PPO("MlpPolicy", env, **FAST_PPO), env, primitive_value_timesteps=128, tensorboard_log=str(tmp_path)
+    )
     model.learn(256, progress_bar=True)
     runs = sorted(path.name for path in tmp_path.iterdir())
     assert runs == ["RLHG_1", "RLHG_primitive_value_1"], runs  # Stage I and Stage II, each its own run
