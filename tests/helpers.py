@@ -1,5 +1,8 @@
 """Shared by the tests (pytest puts tests/ on sys.path)."""
 
+from typing import Any
+
+import gymnasium as gym
 import numpy as np
 import torch as th
 
@@ -10,3 +13,17 @@ def policy_probs(model, obs: np.ndarray) -> np.ndarray:
     """Action probabilities of a discrete-action model at a batch of observations."""
     with th.no_grad():
         return model.policy.get_distribution(th.as_tensor(obs, dtype=th.float32)).distribution.probs.numpy()
+
+
+class SpacesEnv(gym.Env):
+    """Just spaces, to build SB3 models without a game."""
+
+    def __init__(self, obs_dim: int, n_actions: int) -> None:
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (obs_dim,), np.float32)
+        self.action_space = gym.spaces.Discrete(n_actions)
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, dict]:
+        return np.zeros(self.observation_space.shape, np.float32), {}
+
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict]:
+        return np.zeros(self.observation_space.shape, np.float32), 0.0, True, False, {}

@@ -28,6 +28,20 @@ def reference_lambda_returns(rewards, values, episode_starts, last_values, last_
     return returns
 
 
+def record_steps(env) -> list:
+    """Make ``env.step`` also append each ``(obs, rewards, dones, infos)`` it returns to the returned list."""
+    steps = []
+    original_step = env.step
+
+    def recording_step(actions):
+        result = original_step(actions)
+        steps.append(result)
+        return result
+
+    env.step = recording_step
+    return steps
+
+
 @st.composite
 def rollouts(draw):
     n_steps = draw(st.integers(1, 12))
@@ -135,16 +149,7 @@ def test_rollout_buffer_bootstraps_truncated_human_returns_with_v_h():
     model = RLHG("MlpPolicy", env, human_advantage="hre", alpha=1.0, n_steps=16, batch_size=32, seed=0, human_gamma=0.9)
     model._setup_learn(32, None)
     callback = model._init_callback(None)
-    # Record the raw human rewards and truncations as the env reports them.
-    raw_steps = []
-    original_step = env.step
-
-    def recording_step(actions):
-        result = original_step(actions)
-        raw_steps.append(result)
-        return result
-
-    env.step = recording_step
+    raw_steps = record_steps(env)  # the raw human rewards and truncations as the env reports them
     model.collect_rollouts(env, callback, model.rollout_buffer, n_rollout_steps=16)
     buffer: RLHGRolloutBuffer = model.rollout_buffer
 
@@ -178,15 +183,7 @@ def test_rollout_buffer_bootstraps_truncated_human_returns_with_v_h():
 def test_logged_human_episode_returns_match_the_infos():
     env = make_vec_env(lambda: CoinShareEnv(n_rounds=7, beta=0.6), n_envs=3, seed=5)
     model = RLHG("MlpPolicy", env, human_advantage="hre", n_steps=20, batch_size=60, seed=0)
-    infos_seen = []
-    original_step = env.step
-
-    def recording_step(actions):
-        result = original_step(actions)
-        infos_seen.append(result)
-        return result
-
-    env.step = recording_step
+    infos_seen = record_steps(env)
     model.learn(200)  # 4 rollouts of 20 steps, episodes of 7 crossing the rollout boundaries
     expected, running = [], np.zeros(3)
     for _, _, dones, infos in infos_seen:

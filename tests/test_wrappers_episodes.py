@@ -7,6 +7,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 import pytest
+from helpers import SpacesEnv
 
 from wrappers import PolicyPartner, embed_partner, make_game
 from wrappers.partners import MPE_RIGHT
@@ -113,20 +114,6 @@ def test_gym_make_seed_reproducible() -> None:
 
 
 # ---- bad input ---------------------------------------------------------------------------------
-
-
-class SpacesEnv(gym.Env):
-    """Just spaces, to build SB3 models without a game."""
-
-    def __init__(self, obs_dim: int, n_actions: int) -> None:
-        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (obs_dim,), np.float32)
-        self.action_space = gym.spaces.Discrete(n_actions)
-
-    def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, dict]:
-        return np.zeros(self.observation_space.shape, np.float32), {}
-
-    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict]:
-        return np.zeros(self.observation_space.shape, np.float32), 0.0, True, False, {}
 
 
 def test_unknown_seat() -> None:

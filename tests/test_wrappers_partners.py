@@ -8,6 +8,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 import torch as th
+from helpers import SpacesEnv
 from stable_baselines3 import PPO
 
 from wrappers import PolicyPartner, embed_partner
@@ -80,20 +81,6 @@ def test_kaz_expert_aims_at_the_nearest_zombie() -> None:
     assert partner(obs, {}) == 4
     obs[-1, 1] = 200 / 1280
     assert partner(obs, {}) == 3  # TURN_CW = Vector2.rotate(+10): towards +x when heading up (y down)
-
-
-class SpacesEnv(gym.Env):
-    """Just spaces, to build SB3 models without a game."""
-
-    def __init__(self, obs_dim: int, n_actions: int) -> None:
-        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (obs_dim,), np.float32)
-        self.action_space = gym.spaces.Discrete(n_actions)
-
-    def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, dict]:
-        return np.zeros(self.observation_space.shape, np.float32), {}
-
-    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict]:
-        return np.zeros(self.observation_space.shape, np.float32), 0.0, True, False, {}
 
 
 def test_policy_partner_load_matches_model(tmp_path: Any) -> None:

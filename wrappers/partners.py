@@ -207,7 +207,24 @@ def mpe_move(direction: np.ndarray, deadzone: float = 0.0) -> int:
     return MPE_UP if direction[1] > 0 else MPE_DOWN
 
 
-class TagChaserPartner(ScriptedPartner):
+class _MPEPartner(ScriptedPartner):
+    """An MPE seat (5 discrete moves) whose aim drifts: every ~10 steps a new offset of ``aim_noise``."""
+
+    def __init__(self, skill: str | Skill) -> None:
+        super().__init__(skill, n_actions=5, idle_action=MPE_NOOP)
+        self._aim_offset = np.zeros(2)
+
+    def reset(self, seed: int | None = None) -> None:
+        super().reset(seed)
+        self._aim_offset = np.zeros(2)
+
+    def _drifting_aim_offset(self) -> np.ndarray:
+        if self.skill.aim_noise > 0 and self.rng.random() < 0.1:
+            self._aim_offset = self.rng.normal(0.0, self.skill.aim_noise, size=2)
+        return self._aim_offset
+
+
+class TagChaserPartner(_MPEPartner):
     """simple_tag predator: chase the prey.
 
     Predator observation (mpe2 simple_tag ``observation``, full observability):
@@ -229,15 +246,10 @@ class TagChaserPartner(ScriptedPartner):
         num_good: int = 1,
         prey_index: int = 0,
     ) -> None:
-        super().__init__(skill, n_actions=5, idle_action=MPE_NOOP)
+        super().__init__(skill)
         others_at = 4 + 2 * num_obstacles
         self.prey_pos_at = others_at + 2 * (num_adversaries - 1) + 2 * prey_index
         self.prey_vel_at = others_at + 2 * (num_adversaries - 1 + num_good) + 2 * prey_index
-        self._aim_offset = np.zeros(2)
-
-    def reset(self, seed: int | None = None) -> None:
-        super().reset(seed)
-        self._aim_offset = np.zeros(2)
 
     def act(self, obs: np.ndarray, seen: np.ndarray) -> int:
         obs, seen = np.asarray(obs, dtype=np.float64), np.asarray(seen, dtype=np.float64)
@@ -247,12 +259,10 @@ class TagChaserPartner(ScriptedPartner):
         if self.skill.lead:
             # aim where the prey will be, and brake against our own drift
             target += 0.5 * seen[self.prey_vel_at : self.prey_vel_at + 2] - 0.3 * vel
-        if self.skill.aim_noise > 0 and self.rng.random() < 0.1:
-            self._aim_offset = self.rng.normal(0.0, self.skill.aim_noise, size=2)
-        return mpe_move(target + self._aim_offset)
+        return mpe_move(target + self._drifting_aim_offset())
 
 
-class SpreadGoerPartner(ScriptedPartner):
+class SpreadGoerPartner(_MPEPartner):
     """simple_spread agent: go to the preferred landmark and stay there.
 
     Observation (mpe2 simple_spread ``observation``, full observability):
@@ -266,22 +276,15 @@ class SpreadGoerPartner(ScriptedPartner):
     SKILLS = {**SKILLS, "novice": Skill(reaction_delay=2, aim_noise=0.25, action_noise=0.25, idle_prob=0.25, lead=False)}
 
     def __init__(self, skill: str | Skill = "expert", landmark: int = 0) -> None:
-        super().__init__(skill, n_actions=5, idle_action=MPE_NOOP)
+        super().__init__(skill)
         self.landmark = landmark
-        self._aim_offset = np.zeros(2)
-
-    def reset(self, seed: int | None = None) -> None:
-        super().reset(seed)
-        self._aim_offset = np.zeros(2)
 
     def act(self, obs: np.ndarray, seen: np.ndarray) -> int:
         obs, seen = np.asarray(obs, dtype=np.float64), np.asarray(seen, dtype=np.float64)
         vel = obs[0:2]
         # the landmark where it was seen (it does not move), relative to where we are now
         rel = seen[2:4] + seen[4 + 2 * self.landmark : 6 + 2 * self.landmark] - obs[2:4]
-        if self.skill.aim_noise > 0 and self.rng.random() < 0.1:
-            self._aim_offset = self.rng.normal(0.0, self.skill.aim_noise, size=2)
-        target = rel + self._aim_offset
+        target = rel + self._drifting_aim_offset()
         if self.skill.lead:
             # damp our own velocity so that we stop on the landmark instead of overshooting
             target = target - 0.35 * vel
