@@ -50,6 +50,7 @@ def main() -> None:
                 eval_episodes=args.eval_episodes,
                 ppo_kwargs=game["ppo_kwargs"],
                 rlhg_kwargs=game["rlhg_kwargs"],
+                hre_kwargs=game["hre_kwargs"],
                 out_dir=out / "models",
             )
         )

@@ -27,15 +27,21 @@ GAMES: dict[str, dict[str, Any]] = {
         "ppo_kwargs": {"n_steps": 256, "batch_size": 256, "n_epochs": 4, "learning_rate": 1e-3},
         "pretrain_timesteps": 40_000,
         "finetune_timesteps": 80_000,
-        "primitive_value_timesteps": 10_000,
-        "rlhg_kwargs": {},
+        # V_phi's explained variance can reach ~0.8 here (exact values vs sampled returns); 30k steps at
+        # lr 1e-3 with 10 epochs get close, 10k at SB3-like defaults stayed near 0.2.
+        "primitive_value_timesteps": 30_000,
+        "rlhg_kwargs": {"human_learning_rate": 1e-3, "primitive_value_epochs": 10},
+        "hre_kwargs": {"human_learning_rate": 1e-3},
     },
     "Tag": {
         "make_env": _tag,
         "ppo_kwargs": {"n_steps": 512, "batch_size": 256, "n_epochs": 4, "learning_rate": 3e-4, "ent_coef": 0.01},
+        # One seed under load (2026-12-13): pretrained PPO task 13.9 / human 4.0 per episode; after 100k more
+        # steps RLHG 17.2 / 4.0 and HRE 15.9 / 4.7. The budgets are the quickstart's (~5 minutes), not tuned.
         "pretrain_timesteps": 200_000,
         "finetune_timesteps": 100_000,
-        "primitive_value_timesteps": 20_000,
-        "rlhg_kwargs": {},
+        "primitive_value_timesteps": 30_000,
+        "rlhg_kwargs": {"human_learning_rate": 1e-3, "primitive_value_epochs": 10},
+        "hre_kwargs": {"human_learning_rate": 1e-3},
     },
 }

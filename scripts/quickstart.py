@@ -3,8 +3,9 @@ The README's main job, end to end on the default game: pretrain a self-centred P
 partner, run RLHG's Stage I, fine-tune RLHG and HRE from the same checkpoint, evaluate all three,
 print a table and save a PNG.
 
-    .venv/bin/python scripts/quickstart.py                # CoinShare, 1 seed, ~2 minutes on 2 cores
-    .venv/bin/python scripts/quickstart.py --seeds 0 1 2  # several seeds, with their spread
+    .venv/bin/python scripts/quickstart.py                    # Tag (mpe2 simple_tag, novice human), 1 seed
+    .venv/bin/python scripts/quickstart.py --game CoinShare   # the small test game, where the effect is clear
+    .venv/bin/python scripts/quickstart.py --seeds 0 1 2      # several seeds, with their spread
 """
 
 import argparse
@@ -25,9 +26,9 @@ matplotlib.use("Agg")
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--game", choices=sorted(GAMES), default="CoinShare")
+    parser.add_argument("--game", choices=sorted(GAMES), default="Tag")
     parser.add_argument("--seeds", type=int, nargs="+", default=[0])
-    parser.add_argument("--eval-episodes", type=int, default=200)
+    parser.add_argument("--eval-episodes", type=int, default=100)
     parser.add_argument("--scale", type=float, default=1.0, help="multiply every step budget (e.g. 0.1 for a smoke run)")
     parser.add_argument("--out", type=pathlib.Path, default=pathlib.Path("runs/quickstart"))
     parser.add_argument("--no-progress-bar", action="store_true")
@@ -49,6 +50,7 @@ def main() -> None:
                 eval_episodes=args.eval_episodes,
                 ppo_kwargs=game["ppo_kwargs"],
                 rlhg_kwargs=game["rlhg_kwargs"],
+                hre_kwargs=game["hre_kwargs"],
                 out_dir=args.out / "models",
                 progress_bar=not args.no_progress_bar,
             )
