@@ -5,6 +5,9 @@
 - :mod:`wrappers.embed`: ``embed_partner`` -> a PettingZoo ParallelEnv over the AI seats.
 - :mod:`wrappers.single`: the single-AI gymnasium view, registered on import as
   ``rlhg/KAZ-v0``, ``rlhg/Tag-v0``, ``rlhg/Spread-v0``.
+- :mod:`wrappers.recording`: ``DemoRecorder`` records the human's seat into demonstration files.
+- :mod:`wrappers.cloning`: behaviour cloning of demonstrations into a zip ``PolicyPartner.load`` reads.
+- :mod:`wrappers.keyboard`: ``KeyboardPartner``, a person in the seat (``scripts/play.py``).
 """
 
 from wrappers.embed import PartnerEmbeddedEnv, embed_partner
