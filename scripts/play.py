@@ -30,7 +30,6 @@ import json
 import os
 import secrets
 import sys
-import tempfile
 import time
 import uuid
 from datetime import datetime, timezone
@@ -38,6 +37,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from wrappers.atomic import atomic_open
 
 #: questionnaire items: key in the session file -> statement (answered 1 = disagree ... 5 = agree)
 QUESTIONS = {
@@ -132,18 +133,8 @@ def load_key_script(path: Path) -> dict[int, list[tuple[str, str]]]:
 
 def write_json_atomic(path: Path, payload: dict[str, Any]) -> None:
     """Write JSON to a temporary file in the same folder, then ``os.replace`` it into place."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as f:
-            json.dump(payload, f, indent=2)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    with atomic_open(path, "w") as f:
+        json.dump(payload, f, indent=2)
 
 
 def sha256(path: Path) -> str:
@@ -203,7 +194,15 @@ def play(args: argparse.Namespace) -> Path:
 
     from wrappers import PolicyPartner, SingleAIEnv
     from wrappers.keyboard import KEY_HELP, KeyboardPartner
-    from wrappers.recording import DemoRecorder
+    from wrappers.recording import DemonstrationError, DemoRecorder, load_demonstrations
+
+    demos_path = args.demos or args.out_dir / f"demos_{args.game}.npz"
+    if demos_path.exists():
+        # fail before the game, not after it: the new demonstrations will be appended to this file
+        try:
+            load_demonstrations(demos_path, game=args.game)
+        except DemonstrationError as error:
+            raise SystemExit(f"error: --demos: {error}") from error
 
     seed = int(args.seed) if args.seed is not None else secrets.randbelow(2**31 - 1)
     rng = np.random.default_rng(seed)
@@ -296,7 +295,6 @@ def play(args: argparse.Namespace) -> Path:
     env.close()
 
     created = datetime.now(timezone.utc)
-    demos_path = args.demos or args.out_dir / f"demos_{args.game}.npz"
     recorded = recorder.n_steps
     if recorded:
         recorder.save(demos_path, append=True)
