@@ -136,6 +136,63 @@ def bench(name: str, env_fn: Callable[..., Any], black_death: bool, n_envs: int,
     return ratio
 
 
+def bench_partner_outside(n_envs: int, steps: int, rounds: int, seed: int, num_archers: int = 2) -> float:
+    """
+    The issue's comparison on KAZ: the partner-embedded vec env (ours: the expert partner plays
+    ``archer_0`` inside it, the AI archers get random actions) against the raw SuperSuit pipeline
+    over the same game with every archer as a slot, where the same kind of partner's actions are
+    computed outside and fed into ``archer_0``'s slot. Rates are game steps per second (both step
+    ``n_envs`` games per call; the raw pipeline has one more slot per game, the human's).
+    """
+    from wrappers.embed import embed_partner
+    from wrappers.games import KAZGame
+
+    ours = make_vec_env(
+        lambda: embed_partner("kaz", "expert", num_archers=num_archers), n_envs, seed=seed, black_death=True, monitor=False
+    )
+    raw = make_raw(lambda: KAZGame(num_archers=num_archers).make_env(), n_envs, black_death=True)
+    n_agents = num_archers
+    human_slots = [copy * n_agents for copy in range(n_envs)]  # archer_0 is each copy's first slot
+    partners = [KAZGame(num_archers=num_archers).scripted_partner("expert", "archer_0") for _ in range(n_envs)]
+    rng = np.random.default_rng(seed)
+    ai_actions = rng.integers(0, ours.action_space.n, size=(steps, ours.num_envs))
+    raw_ai_actions = rng.integers(0, raw.action_space.n, size=(steps, raw.num_envs))
+
+    def ours_block() -> float:
+        ours.reset()
+        start = time.perf_counter()
+        for step in range(steps):
+            ours.step(ai_actions[step])
+        return steps * n_envs / (time.perf_counter() - start)
+
+    def raw_block() -> float:
+        obs = raw.reset()
+        for copy, partner in enumerate(partners):
+            partner.reset(seed=seed + copy)
+        start = time.perf_counter()
+        for step in range(steps):
+            actions = raw_ai_actions[step].copy()
+            for copy, slot in enumerate(human_slots):
+                actions[slot] = partners[copy](obs[slot], {})
+            obs, _, _, _ = raw.step(actions)
+        return steps * n_envs / (time.perf_counter() - start)
+
+    ratios = []
+    ours_block(), raw_block()  # warm-up
+    for round_idx in range(rounds):
+        if round_idx % 2 == 0:
+            ours_rate, raw_rate = ours_block(), raw_block()
+        else:
+            raw_rate, ours_rate = raw_block(), ours_block()
+        ratios.append(ours_rate / raw_rate)
+    ratio = statistics.median(ratios)
+    print(
+        f"partner-outside:kaz ({num_archers} archers, {n_envs} copies, {steps} steps x {rounds} rounds): "
+        f"median per-round ratio {ratio:.3f}"
+    )
+    return ratio
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--game", nargs="+", default=["kaz", "spread"], choices=sorted(GAMES), help="games to bench")
@@ -145,6 +202,11 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=300, help="vec-env steps per block")
     parser.add_argument("--rounds", type=int, default=11, help="blocks per pipeline")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--partner-outside",
+        action="store_true",
+        help="KAZ: partner-embedded vec env vs the raw pipeline with the partner's actions computed outside it",
+    )
     args = parser.parse_args()
 
     torch.set_num_threads(1)
@@ -153,7 +215,10 @@ def main() -> None:
         games = {args.env_fn: (getattr(importlib.import_module(module), function), args.black_death)}
     else:
         games = {name: GAMES[name] for name in args.game}
-    ratios = [bench(name, fn, bd, args.n_envs, args.steps, args.rounds, args.seed) for name, (fn, bd) in games.items()]
+    if args.partner_outside:
+        ratios = [bench_partner_outside(args.n_envs, args.steps, args.rounds, args.seed)]
+    else:
+        ratios = [bench(name, fn, bd, args.n_envs, args.steps, args.rounds, args.seed) for name, (fn, bd) in games.items()]
     print(f"wrapper/raw steps-per-second ratio: {min(ratios):.2f}")
 
 

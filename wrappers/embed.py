@@ -87,6 +87,9 @@ class PartnerEmbeddedEnv(ParallelEnv):
         self.agents: list[str] = []
         self._observation_spaces = {a: _flat_box(self._env.observation_space(a), self.task_gate) for a in self.possible_agents}
         self._action_spaces = {a: self._env.action_space(a) for a in self.possible_agents}
+        self._human_action_space = self._env.action_space(human_seat)
+        discrete = isinstance(self._human_action_space, spaces.Discrete) and self._human_action_space.start == 0
+        self._human_action_n = int(self._human_action_space.n) if discrete else None
         self.metadata = {
             "name": f"rlhg_{game.name}_v0",
             "is_parallelizable": True,
@@ -179,7 +182,10 @@ class PartnerEmbeddedEnv(ParallelEnv):
 
     def _human_action(self) -> Any:
         action = self._seat_player(self._last_obs[self.human_seat], self._human_info)
-        space = self._env.action_space(self.human_seat)
+        space = self._human_action_space
+        # Fast path for the common case (a Python or NumPy int inside a Discrete space), checked every step.
+        if self._human_action_n is not None and isinstance(action, (int, np.integer)) and 0 <= action < self._human_action_n:
+            return int(action)
         ok = False
         try:
             if isinstance(space, spaces.Discrete) and np.ndim(action) == 0 and float(action) == int(action):
@@ -207,10 +213,11 @@ class PartnerEmbeddedEnv(ParallelEnv):
         if missing:
             raise KeyError(f"No action for live AI seat(s) {missing}: expected actions for {self.agents}")
         full = {a: actions[a] for a in self.agents}
-        if self.human_seat in self._env.agents:
+        game_agents = self._env.agents  # one lookup through the PettingZoo wrapper chain per step
+        if self.human_seat in game_agents:
             full[self.human_seat] = self._human_action()
         full.update(self.game.npc_actions(self._last_obs))
-        stepped = set(self._env.agents)
+        stepped = set(game_agents)
         self.game.before_step()
         obs, rewards, terms, truncs, infos = self._env.step(full)
         human_reward, task = self.game.after_step(self.human_seat, rewards, stepped)
