@@ -1,0 +1,292 @@
+"""
+The study (issue 5): does RLHG help the human? PPO pretraining with a novice scripted human, then
+from the same checkpoint (a) PPO continued for the same number of steps, (b) HRE, (c) RLHG; several
+seeds; every final agent evaluated with the novice and the expert partner; plus ablations on one game.
+
+Every training run is a zoo CLI run (``python -m sb3_rlhg.train ...``) in its own folder, which can be
+rerun alone (the command is saved in the folder's ``DONE.json``). The study is resumable: a run or an
+evaluation whose ``DONE.json`` / ``eval_<partner>.json`` exists is skipped; a run folder without it
+(killed half-way) is removed and redone. Files are written atomically.
+
+    .venv/bin/python scripts/study.py                          # KAZ and Tag, 5 seeds, ablations on Tag
+    .venv/bin/python scripts/study.py --games Tag --seeds 0 1 --scale 0.1
+    .venv/bin/python scripts/study.py --summarize-only         # tables and plots from what has run
+
+Writes ``<out>/summary.json`` (IQM and 95 % stratified-bootstrap CIs over seeds, with rliable) and
+``<out>/results.md`` with the tables and plots; ``--publish`` also copies them to ``results/summary.json``
+and ``docs/results.md``.
+"""
+
+import argparse
+import json
+import os
+import pathlib
+import platform
+import shutil
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+
+#: Per game: the gymnasium id and the step budgets (pretraining, extra steps for every continuation, Stage I).
+GAMES = {
+    "KAZ": {"env": "rlhg/KAZ-v0", "pretrain": 300_000, "extra": 150_000, "stage1": 30_000},
+    "Tag": {"env": "rlhg/Tag-v0", "pretrain": 300_000, "extra": 150_000, "stage1": 30_000},
+}
+AGENTS = ("ppo_pretrained", "ppo_continued", "hre", "rlhg")
+EVAL_PARTNERS = ("novice", "expert")
+
+
+@dataclass
+class Run:
+    """One zoo CLI training run of the study."""
+
+    game: str
+    seed: int
+    name: str  # ppo_pretrained, ppo_continued, hre, rlhg, or an ablation name
+    algo: str
+    params: dict[str, object] = field(default_factory=dict)  # -params overrides
+    env_kwargs: dict[str, object] = field(default_factory=dict)
+    start_from_pretrained: bool = False  # -i (ppo) or pretrained_agent (rlhg / hre)
+
+    def folder(self, out: pathlib.Path) -> pathlib.Path:
+        return out / self.game / f"seed{self.seed}" / self.name
+
+
+def runs_for(game: str, seed: int, ablations: bool) -> list[Run]:
+    """The study's runs for one game and seed; the pretraining run comes first."""
+    novice = {"partner": "novice"}
+    gated = {"partner": "novice", "filler": "pretrained"}  # agent-only episodes: the frozen pi_0 plays the seat
+    runs = [
+        Run(game, seed, "ppo_pretrained", "ppo", env_kwargs=novice),
+        Run(game, seed, "ppo_continued", "ppo", env_kwargs=novice, start_from_pretrained=True),
+        Run(game, seed, "hre", "hre", params={"beta": 0.8}, env_kwargs=gated, start_from_pretrained=True),
+        Run(game, seed, "rlhg", "rlhg", params={"beta": 0.8}, env_kwargs=gated, start_from_pretrained=True),
+    ]
+    if ablations:
+        runs += [
+            Run(game, seed, "rlhg_positive_gain", "rlhg", {"beta": 0.8, "human_advantage": "positive_gain"}, gated, True),
+            *[Run(game, seed, f"rlhg_alpha{a}", "rlhg", {"beta": 0.8, "alpha": float(a)}, gated, True) for a in (0, 1, 4)],
+            Run(game, seed, "rlhg_beta1", "rlhg", {"beta": 1.0}, novice, True),
+        ]
+    return runs
+
+
+def _write_json_atomic(path: pathlib.Path, payload: dict) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(json.dumps(payload, indent=2))
+    os.replace(tmp, path)
+
+
+def _cli_value(value: object) -> str:
+    return f"'{value}'" if isinstance(value, str) else repr(value)
+
+
+def final_zip(run: Run, out: pathlib.Path) -> pathlib.Path:
+    env_id = GAMES[run.game]["env"]
+    return run.folder(out) / run.algo / f"{env_id.replace('/', '-')}_1" / f"{env_id.replace('/', '-')}.zip"
+
+
+def command(run: Run, out: pathlib.Path, scale: float) -> list[str]:
+    budgets = GAMES[run.game]
+    steps = budgets["pretrain"] if run.name == "ppo_pretrained" else budgets["extra"]
+    conf = ROOT / "zoo_configs" / f"{run.algo}.yml"
+    cmd = [sys.executable, "-m", "sb3_rlhg.train", "--algo", run.algo, "--env", budgets["env"], "-conf", str(conf)]
+    cmd += ["-n", str(max(int(steps * scale), 1)), "-f", str(run.folder(out)), "--seed", str(run.seed), "--num-threads", "1"]
+    cmd += ["--eval-freq", "-1", "--progress"] if sys.stdout.isatty() else ["--eval-freq", "-1"]
+    params = dict(run.params)
+    pretrained = final_zip(Run(run.game, run.seed, "ppo_pretrained", "ppo"), out)
+    if run.start_from_pretrained and run.algo == "ppo":
+        cmd += ["-i", str(pretrained)]
+    elif run.start_from_pretrained:
+        params["pretrained_agent"] = str(pretrained)
+        if run.algo == "rlhg":
+            params["primitive_value_timesteps"] = max(int(budgets["stage1"] * scale), 1)
+    if params:
+        cmd += ["-params", *[f"{key}:{_cli_value(value)}" for key, value in params.items()]]
+    if run.env_kwargs:
+        cmd += ["--env-kwargs", *[f"{key}:{_cli_value(value)}" for key, value in run.env_kwargs.items()]]
+    return cmd
+
+
+def train(run: Run, out: pathlib.Path, scale: float) -> None:
+    folder = run.folder(out)
+    if (folder / "DONE.json").exists():
+        return
+    if folder.exists():  # killed half-way: start the run again from nothing
+        shutil.rmtree(folder)
+    folder.mkdir(parents=True)
+    cmd = command(run, out, scale)
+    print(f"[{time.strftime('%H:%M:%S')}] {run.game} seed {run.seed} {run.name}: {' '.join(cmd[1:])}", flush=True)
+    start = time.time()
+    with open(folder / "train.log", "w") as log:
+        result = subprocess.run(cmd, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT)
+    if result.returncode != 0 or not final_zip(run, out).exists():
+        raise RuntimeError(f"run {folder} failed (exit {result.returncode}); see {folder / 'train.log'}")
+    _write_json_atomic(
+        folder / "DONE.json", {"command": cmd, "seconds": round(time.time() - start), "zip": str(final_zip(run, out))}
+    )
+
+
+def evaluate(run: Run, out: pathlib.Path, partner: str, episodes: int) -> dict:
+    """Task and human return of the run's final agent over ``episodes`` human-agent episodes with ``partner``."""
+    path = run.folder(out) / f"eval_{partner}.json"
+    if path.exists():
+        return json.loads(path.read_text())
+    import gymnasium as gym
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.env_util import make_vec_env
+
+    import wrappers  # noqa: F401  (registers the ids)
+    from sb3_rlhg import HRE, RLHG
+    from sb3_rlhg.evaluation import evaluate_human_gain
+
+    algo = {"ppo": PPO, "hre": HRE, "rlhg": RLHG}[run.algo]
+    model = algo.load(final_zip(run, out), device="cpu")
+    env_id = GAMES[run.game]["env"]
+    probe = gym.make(env_id, partner=partner)
+    gate = model.observation_space.shape[0] == probe.observation_space.shape[0] + 1  # trained with the task gate
+    probe.close()
+    env = make_vec_env(env_id, n_envs=4, seed=10_000 + run.seed, env_kwargs={"partner": partner, "task_gate": gate})
+    returns = evaluate_human_gain(model, env, episodes, deterministic=True)
+    record = {
+        "task": returns.task.tolist(),
+        "human": returns.human.tolist(),
+        "length": returns.length.tolist(),
+        "task_mean": float(returns.task.mean()),
+        "human_mean": float(returns.human.mean()),
+    }
+    _write_json_atomic(path, record)
+    return record
+
+
+def iqm_with_ci(per_seed: np.ndarray, reps: int = 2000) -> tuple[float, list[float]]:
+    """IQM over seeds and its 95 % stratified-bootstrap CI (Agarwal et al. 2021, via rliable)."""
+    from rliable import library as rly
+    from rliable import metrics
+
+    scores = {"agent": per_seed.reshape(-1, 1)}  # (seeds, one task)
+    point, interval = rly.get_interval_estimates(scores, lambda x: np.array([metrics.aggregate_iqm(x)]), reps=reps)
+    return float(point["agent"][0]), [float(interval["agent"][0, 0]), float(interval["agent"][1, 0])]
+
+
+def summarize(out: pathlib.Path, games: list[str], seeds: list[int], ablations_on: str | None) -> dict:
+    summary: dict = {"games": {}, "machine": f"{platform.machine()}, Python {platform.python_version()}, 2 cores, CPU"}
+    for game in games:
+        game_summary: dict = {"seeds": [], "eval_partners": {}}
+        names = [run.name for run in runs_for(game, seeds[0], ablations=game == ablations_on)]
+        for partner in EVAL_PARTNERS:
+            per_agent = {}
+            for name in names:
+                values = []
+                for seed in seeds:
+                    path = out / game / f"seed{seed}" / name / f"eval_{partner}.json"
+                    if path.exists():
+                        record = json.loads(path.read_text())
+                        values.append((seed, record["task_mean"], record["human_mean"]))
+                if not values:
+                    continue
+                task = np.array([v[1] for v in values])
+                human = np.array([v[2] for v in values])
+                task_iqm, task_ci = iqm_with_ci(task)
+                human_iqm, human_ci = iqm_with_ci(human)
+                per_agent[name] = {
+                    "seeds": [v[0] for v in values],
+                    "task_return_iqm": task_iqm,
+                    "task_return_ci": task_ci,
+                    "human_return_iqm": human_iqm,
+                    "human_return_ci": human_ci,
+                    "task_per_seed": task.tolist(),
+                    "human_per_seed": human.tolist(),
+                }
+            game_summary["eval_partners"][partner] = per_agent
+        novice = game_summary["eval_partners"].get("novice", {})
+        game_summary.update({name: novice[name] for name in AGENTS if name in novice})  # games.<Game>.<agent>: novice
+        game_summary["seeds"] = sorted({s for agent in novice.values() for s in agent["seeds"]})
+        commands = []
+        for seed in seeds:
+            for run in runs_for(game, seed, ablations=game == ablations_on):
+                done = run.folder(out) / "DONE.json"
+                if done.exists():
+                    commands.append(" ".join(json.loads(done.read_text())["command"][1:]))
+        game_summary["commands"] = commands
+        summary["games"][game] = game_summary
+    _write_json_atomic(out / "summary.json", summary)
+    write_report(out, summary)
+    return summary
+
+
+def write_report(out: pathlib.Path, summary: dict) -> None:
+    """``results.md``: one table per game and partner, and a task-vs-human trade-off plot with CIs."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    lines = ["# Study results (generated by scripts/study.py)", "", f"Machine: {summary['machine']}.", ""]
+    for game, game_summary in summary["games"].items():
+        for partner, agents in game_summary["eval_partners"].items():
+            if not agents:
+                continue
+            lines += [f"## {game}, evaluated with the {partner} partner", ""]
+            lines += ["| agent | seeds | task return IQM [95 % CI] | human return IQM [95 % CI] |", "|---|---|---|---|"]
+            for name, s in agents.items():
+                lines.append(
+                    f"| {name} | {len(s['seeds'])} | {s['task_return_iqm']:.2f} [{s['task_return_ci'][0]:.2f}, "
+                    f"{s['task_return_ci'][1]:.2f}] | {s['human_return_iqm']:.2f} [{s['human_return_ci'][0]:.2f}, "
+                    f"{s['human_return_ci'][1]:.2f}] |"
+                )
+            figure = f"{game}_{partner}_tradeoff.png"
+            fig, ax = plt.subplots(figsize=(6, 4.5))
+            for name, s in agents.items():
+                x, y = s["task_return_iqm"], s["human_return_iqm"]
+                xerr = [[x - s["task_return_ci"][0]], [s["task_return_ci"][1] - x]]
+                yerr = [[y - s["human_return_ci"][0]], [s["human_return_ci"][1] - y]]
+                ax.errorbar(x, y, xerr=xerr, yerr=yerr, fmt="o", capsize=3, label=name)
+            ax.set_xlabel("task return (IQM, 95 % CI)")
+            ax.set_ylabel("human return (IQM, 95 % CI)")
+            ax.set_title(f"{game}: {partner} partner")
+            ax.legend(fontsize=8)
+            fig.tight_layout()
+            fig.savefig(out / figure, dpi=110)
+            plt.close(fig)
+            lines += ["", f"![{game} {partner}]({figure})", ""]
+    (out / "results.md").write_text("\n".join(lines) + "\n")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--games", nargs="+", choices=sorted(GAMES), default=["Tag", "KAZ"])
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
+    parser.add_argument("--ablations-on", default="Tag", help="the game that gets the ablation runs ('' for none)")
+    parser.add_argument("--eval-episodes", type=int, default=50)
+    parser.add_argument("--scale", type=float, default=1.0, help="multiply every step budget (smoke runs)")
+    parser.add_argument("--out", type=pathlib.Path, default=ROOT / "runs" / "study")
+    parser.add_argument("--summarize-only", action="store_true")
+    parser.add_argument("--publish", action="store_true", help="copy the summary to results/ and docs/")
+    args = parser.parse_args()
+
+    if not args.summarize_only:
+        for game in args.games:
+            for seed in args.seeds:
+                for run in runs_for(game, seed, ablations=game == args.ablations_on):
+                    train(run, args.out, args.scale)
+                    for partner in EVAL_PARTNERS:
+                        evaluate(run, args.out, partner, args.eval_episodes)
+    summarize(args.out, args.games, args.seeds, args.ablations_on or None)
+    print(f"wrote {args.out / 'summary.json'} and {args.out / 'results.md'}")
+    if args.publish:
+        (ROOT / "results").mkdir(exist_ok=True)
+        (ROOT / "docs").mkdir(exist_ok=True)
+        shutil.copy(args.out / "summary.json", ROOT / "results" / "summary.json")
+        shutil.copy(args.out / "results.md", ROOT / "docs" / "results.md")
+        for png in args.out.glob("*.png"):
+            shutil.copy(png, ROOT / "docs" / png.name)
+
+
+if __name__ == "__main__":
+    main()
