@@ -59,19 +59,34 @@ class Run:
 
 def runs_for(game: str, seed: int, ablations: bool) -> list[Run]:
     """The study's runs for one game and seed; the pretraining run comes first."""
+    # V_phi, V_omega and V_H fit well at lr 1e-3 (Stage I with 10 epochs): measured on CoinShare, where V_phi's
+    # explained variance rose from 0.16-0.32 (lr 3e-4, 4 epochs) to 0.83-0.87. HRE gets the same human learning rate.
+    human = {"human_learning_rate": 1e-3}
+    stage1 = {"primitive_value_epochs": 10}
     novice = {"partner": "novice"}
     gated = {"partner": "novice", "filler": "pretrained"}  # agent-only episodes: the frozen pi_0 plays the seat
     runs = [
         Run(game, seed, "ppo_pretrained", "ppo", env_kwargs=novice),
         Run(game, seed, "ppo_continued", "ppo", env_kwargs=novice, start_from_pretrained=True),
-        Run(game, seed, "hre", "hre", params={"beta": 0.8}, env_kwargs=gated, start_from_pretrained=True),
-        Run(game, seed, "rlhg", "rlhg", params={"beta": 0.8}, env_kwargs=gated, start_from_pretrained=True),
+        Run(game, seed, "hre", "hre", params={"beta": 0.8, **human}, env_kwargs=gated, start_from_pretrained=True),
+        Run(game, seed, "rlhg", "rlhg", {"beta": 0.8, **human, **stage1}, env_kwargs=gated, start_from_pretrained=True),
     ]
     if ablations:
         runs += [
-            Run(game, seed, "rlhg_positive_gain", "rlhg", {"beta": 0.8, "human_advantage": "positive_gain"}, gated, True),
-            *[Run(game, seed, f"rlhg_alpha{a}", "rlhg", {"beta": 0.8, "alpha": float(a)}, gated, True) for a in (0, 1, 4)],
-            Run(game, seed, "rlhg_beta1", "rlhg", {"beta": 1.0}, novice, True),
+            Run(
+                game,
+                seed,
+                "rlhg_positive_gain",
+                "rlhg",
+                {"beta": 0.8, "human_advantage": "positive_gain", **human, **stage1},
+                gated,
+                True,
+            ),
+            *[
+                Run(game, seed, f"rlhg_alpha{a}", "rlhg", {"beta": 0.8, "alpha": float(a), **human, **stage1}, gated, True)
+                for a in (0, 1, 4)
+            ],
+            Run(game, seed, "rlhg_beta1", "rlhg", {"beta": 1.0, **human, **stage1}, novice, True),
         ]
     return runs
 
