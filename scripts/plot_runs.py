@@ -10,6 +10,8 @@ label (default: the algorithm folder and the env) are averaged, with the spread 
 - ``train``: ``progress.csv``, ``rollout/ep_rew_mean`` and ``human/ep_return_mean`` per rollout
   (RLHG's Stage I rows are left out: its steps are not counted).
 
+A third panel shows task minus human return (in KAZ and Tag: what the AI teammates achieved).
+
     python scripts/plot_runs.py logs/ppo/rlhg-KAZ-v0_* logs/rlhg/rlhg-KAZ-v0_* -o kaz.png
 """
 
@@ -23,9 +25,11 @@ import pathlib
 import matplotlib
 import numpy as np
 import pandas as pd
+import yaml
 
 matplotlib.use("Agg")
 from matplotlib import pyplot as plt  # noqa: E402
+from matplotlib.ticker import FuncFormatter  # noqa: E402
 
 PANELS = {"eval": ("results", "human_results"), "train": ("rollout/ep_rew_mean", "human/ep_return_mean")}
 
@@ -33,6 +37,18 @@ PANELS = {"eval": ("results", "human_results"), "train": ("rollout/ep_rew_mean",
 def run_label(run: pathlib.Path) -> str:
     """``<algo> <env>`` of a run folder ``.../<algo>/<env>_<n>``."""
     return f"{run.parent.name} {run.name.rsplit('_', 1)[0]}"
+
+
+def run_beta(run: pathlib.Path) -> float:
+    """The env's beta saved in the run's ``config.yml`` (1 when absent)."""
+    configs = list(run.glob("*/config.yml"))
+    if not configs:
+        return 1.0
+    try:
+        config = yaml.safe_load(configs[0].read_text()) or {}
+    except yaml.YAMLError:  # stock rl-zoo3 dumps an OrderedDict (a Python tag): not ours, no beta
+        return 1.0
+    return float((config.get("env_kwargs") or {}).get("beta", 1.0))
 
 
 def load_curves(run: pathlib.Path, source: str) -> dict[str, tuple[np.ndarray, np.ndarray]]:
@@ -89,10 +105,16 @@ def main() -> None:
             groups.setdefault(args.labels[idx] if args.labels else run_label(run), []).append(run)
 
     task_key, human_key = PANELS[args.source]
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4), sharex=True)
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4), sharex=True)
     for label, runs in groups.items():
         loaded = [load_curves(run, args.source) for run in runs]
-        for ax, key in zip(axes, (task_key, human_key), strict=True):
+        for run, curves in zip(runs, loaded, strict=True):
+            if task_key in curves and human_key in curves and (args.source == "eval" or run_beta(run) == 1.0):
+                # what the rest of the team achieved (eval: the same episodes; train: the last 100 of each,
+                # which are other episodes when agent-only ones (beta < 1) count for the task return only)
+                (steps, task), (human_steps, human) = curves[task_key], curves[human_key]
+                curves["team"] = (human_steps, np.interp(human_steps, steps, task) - human)
+        for ax, key in zip(axes, (task_key, human_key, "team"), strict=True):
             curves = [curves[key] for curves in loaded if key in curves and len(curves[key][0]) > 0]
             if not curves:
                 continue
@@ -100,17 +122,17 @@ def main() -> None:
             (line,) = ax.plot(steps, mean, label=f"{label} ({len(curves)} run{'s' if len(curves) > 1 else ''})")
             if len(curves) > 1:
                 ax.fill_between(steps, low, high, color=line.get_color(), alpha=0.2)
-            if key == task_key:
-                print(f"{label}: {len(curves)} run(s), final task return {mean[-1]:.2f} [{low[-1]:.2f}, {high[-1]:.2f}]")
-            else:
-                print(f"{label}: {len(curves)} run(s), final human return {mean[-1]:.2f} [{low[-1]:.2f}, {high[-1]:.2f}]")
+            name = {task_key: "task return", human_key: "human return", "team": "task minus human return"}[key]
+            print(f"{label}: {len(curves)} run(s), final {name} {mean[-1]:.2f} [{low[-1]:.2f}, {high[-1]:.2f}]")
     axes[0].set_title("task return")
     axes[1].set_title("human return")
+    axes[2].set_title("task minus human (KAZ, Tag: the AI's kills, tags)")
     for ax in axes:
         ax.set_xlabel("timesteps")
+        ax.xaxis.set_major_formatter(FuncFormatter(lambda x, _: f"{x / 1000:g}k"))
         ax.grid(alpha=0.3)
     axes[0].set_ylabel(f"episode return ({args.source})")
-    axes[1].legend(fontsize=8)
+    axes[0].legend(fontsize=8)
     if args.title:
         fig.suptitle(args.title)
     fig.tight_layout()

@@ -1,0 +1,326 @@
+"""The rl-zoo3 side: `python -m sb3_rlhg.train` / `enjoy` on the project's games, configs, errors and plots."""
+
+import pathlib
+import subprocess
+import sys
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+from rl_zoo3.utils import ALGOS
+
+from sb3_rlhg import HRE, RLHG, zoo
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+CONFIGS = ROOT / "zoo_configs"
+PYTHON = sys.executable
+TAG = "rlhg-Tag-v0"  # rl-zoo3's folder name for rlhg/Tag-v0
+
+
+def run_train(monkeypatch: pytest.MonkeyPatch, *argv: str) -> None:
+    """``python -m sb3_rlhg.train *argv`` in this process (saves the interpreter start-up)."""
+    monkeypatch.setattr(sys, "argv", ["sb3_rlhg.train", *map(str, argv)])
+    zoo.train()
+
+
+def run_enjoy(monkeypatch: pytest.MonkeyPatch, *argv: str) -> None:
+    monkeypatch.setattr(sys, "argv", ["sb3_rlhg.enjoy", *map(str, argv)])
+    zoo.enjoy()
+
+
+def progress(run: pathlib.Path) -> pd.DataFrame:
+    return pd.read_csv(run / "progress.csv")
+
+
+@pytest.fixture(scope="module")
+def logs(tmp_path_factory: pytest.TempPathFactory) -> pathlib.Path:
+    """A PPO run on Tag, trained by the acceptance command of issue #4 (a real subprocess), plus eval every 1024 steps."""
+    folder = tmp_path_factory.mktemp("logs")
+    command = [PYTHON, "-m", "sb3_rlhg.train", "--algo", "ppo", "--env", "rlhg/Tag-v0", "-conf", "zoo_configs/ppo.yml"]
+    command += ["-n", "2048", "-f", str(folder), "--seed", "1", "--eval-freq", "1024", "--eval-episodes", "2"]
+    command += ["--num-threads", "1"]
+    done = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-3000:]
+    # a second seed in-process: rl-zoo3's plot_from_file needs two runs per algorithm
+    with pytest.MonkeyPatch.context() as monkeypatch:
+        run_train(
+            monkeypatch,
+            *("--algo", "ppo", "--env", "rlhg/Tag-v0", "-conf", CONFIGS / "ppo.yml", "-n", 2048, "-f", folder),
+            *("--seed", 2, "--eval-freq", 1024, "--eval-episodes", 2, "--verbose", 0),
+        )
+    return folder
+
+
+@pytest.fixture(scope="module")
+def rlhg_run(logs: pathlib.Path) -> pathlib.Path:
+    """RLHG from the PPO zip of ``logs`` (Stage I, then Stage II) through the CLI, into the same log folder."""
+    pretrained = logs / "ppo" / f"{TAG}_1" / f"{TAG}.zip"
+    for seed in (1, 2):  # two runs, as for PPO
+        with pytest.MonkeyPatch.context() as monkeypatch:
+            run_train(
+                monkeypatch,
+                *("--algo", "rlhg", "--env", "rlhg/Tag-v0", "-conf", CONFIGS / "rlhg.yml", "-n", 2048, "-f", logs),
+                *("--seed", seed, "--eval-freq", 1024, "--eval-episodes", 2, "--verbose", 0),
+                *("-params", f"pretrained_agent:'{pretrained}'", "primitive_value_timesteps:1024"),
+            )
+    return logs / "rlhg" / f"{TAG}_1"
+
+
+def test_registration() -> None:
+    zoo.register()
+    assert ALGOS["rlhg"] is RLHG and ALGOS["hre"] is HRE and "ppo" in ALGOS
+    import gymnasium as gym
+
+    for env_id in ("rlhg/KAZ-v0", "rlhg/Tag-v0", "rlhg/Spread-v0", "rlhg/KAZTeam-v0"):
+        assert env_id in gym.registry
+    with pytest.raises(TypeError, match="multi-AI team game"):
+        gym.make("rlhg/KAZTeam-v0")
+
+
+@pytest.mark.parametrize("algo", ["ppo", "rlhg", "hre"])
+def test_configs_cover_every_game_with_valid_keys(algo: str) -> None:
+    """Every entry names the four games, and every key is consumed by rl-zoo3, by us, or by the algorithm."""
+    entries = yaml.safe_load((CONFIGS / f"{algo}.yml").read_text())
+    assert set(entries) == {"rlhg/KAZ-v0", "rlhg/Tag-v0", "rlhg/Spread-v0", "rlhg/KAZTeam-v0"}
+    zoo.register()
+    allowed = zoo._constructor_parameters(ALGOS[algo]) | {"n_envs", "n_timesteps", "env_kwargs", *zoo.RLHG_ZOO_KEYS}
+    for env_id, entry in entries.items():
+        assert set(entry) <= allowed, (env_id, set(entry) - allowed)
+        if algo != "ppo":
+            for key in ("alpha", "beta", "pretrained_agent"):
+                assert key in entry
+            assert entry["pretrained_agent"] == f"logs/ppo/{env_id.replace('/', '-')}_1/{env_id.replace('/', '-')}.zip"
+    if algo == "rlhg":
+        assert all("primitive_value_timesteps" in entry and "human_advantage" in entry for entry in entries.values())
+
+
+def test_ppo_run_layout_and_human_logs(logs: pathlib.Path) -> None:
+    run = logs / "ppo" / f"{TAG}_1"
+    assert (run / f"{TAG}.zip").is_file() and (run / TAG / "config.yml").is_file()
+    assert sorted(p.name for p in run.glob("*.monitor.csv")) == [f"{i}.monitor.csv" for i in range(4)]  # YAML n_envs: 4
+    evaluations = np.load(run / "evaluations.npz")
+    assert list(evaluations["timesteps"]) == [1024, 2048]
+    assert evaluations["human_results"].shape == evaluations["results"].shape == (2, 2)
+    # Tag's task reward counts every prey tag, the human's only its own
+    assert (evaluations["results"] >= evaluations["human_results"]).all()
+    table = progress(run)
+    assert table["human/ep_return_mean"].notna().any() and table["rollout/ep_rew_mean"].notna().any()
+
+
+def test_rlhg_from_pretrained_runs_stage_one_first(rlhg_run: pathlib.Path, logs: pathlib.Path) -> None:
+    config = yaml.safe_load((rlhg_run / TAG / "config.yml").read_text())
+    assert "beta" not in config and config["env_kwargs"]["beta"] == 0.8  # the YAML beta is the env's
+    table = progress(rlhg_run)
+    stage_one = table["human/primitive_value_loss"].notna().to_numpy()
+    assert stage_one[0] and not stage_one[-1]
+    # Stage I rows come before every Stage II row
+    assert np.flatnonzero(stage_one).max() < np.flatnonzero(~stage_one & table["rollout/ep_rew_mean"].notna()).min()
+    model = RLHG.load(rlhg_run / f"{TAG}.zip", device="cpu")
+    assert model.primitive_value_fitted and model.from_pretrained_agent and model.beta == 0.8
+    # the task gate (beta < 1) widened the pretrained input by one
+    pretrained = ALGOS["ppo"].load(logs / "ppo" / f"{TAG}_1" / f"{TAG}.zip", device="cpu")
+    assert model.observation_space.shape[0] == pretrained.observation_space.shape[0] + 1
+    # evaluation runs human-agent episodes only (gate on), so every eval episode has a human return
+    evaluations = np.load(rlhg_run / "evaluations.npz")
+    assert evaluations["human_results"].shape == evaluations["results"].shape == (2, 2)
+
+
+def test_enjoy_replays_an_rlhg_run(rlhg_run: pathlib.Path, logs: pathlib.Path, monkeypatch, capsys) -> None:
+    run_enjoy(monkeypatch, "--algo", "rlhg", "--env", "rlhg/Tag-v0", "-f", logs, "--no-render", "-n", 250)
+    out = capsys.readouterr().out
+    assert "Mean reward" in out and "2 Episodes" in out
+
+
+def run_zoo_plot(monkeypatch: pytest.MonkeyPatch, name: str, *argv: str) -> None:
+    """``python -m rl_zoo3.plots.<name> *argv`` in this process."""
+    import importlib
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    monkeypatch.setattr(sys, "argv", [name, *map(str, argv)])
+    getattr(importlib.import_module(f"rl_zoo3.plots.{name}"), name)()
+
+
+def test_all_plots_reads_rlhg_beside_ppo(
+    rlhg_run: pathlib.Path, logs: pathlib.Path, tmp_path: pathlib.Path, monkeypatch
+) -> None:
+    out = tmp_path / "tag"
+    for key in ("results", "human_results"):
+        run_zoo_plot(
+            monkeypatch,
+            "all_plots",
+            *("-a", "ppo", "rlhg", "-e", TAG, "-f", logs, "--no-display", "-k", key, "-o", f"{out}_{key}"),
+        )
+        results = pd.read_pickle(f"{out}_{key}.pkl")
+        assert {f"PPO-{logs}", f"RLHG-{logs}"} <= set(results[TAG])
+        assert list(results[TAG][f"RLHG-{logs}"]["timesteps"]) == [1024, 2048]
+        assert results[TAG][f"RLHG-{logs}"]["last_evals"].shape == (2,)  # two runs
+    run_zoo_plot(monkeypatch, "plot_from_file", *("-i", f"{out}_human_results.pkl", "-o", out, "--format", "png"))
+    assert out.stat().st_size > 1000  # rl-zoo3 writes the name as given
+
+
+def test_plot_runs_script(rlhg_run: pathlib.Path, logs: pathlib.Path, tmp_path: pathlib.Path) -> None:
+    out = tmp_path / "curves.png"
+    command = [PYTHON, "scripts/plot_runs.py", str(logs / "ppo" / f"{TAG}_*"), str(logs / "rlhg" / f"{TAG}_*"), "-o", str(out)]
+    done = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert out.stat().st_size > 5000
+    assert f"ppo {TAG}: 2 run(s), final task return" in done.stdout
+    assert f"rlhg {TAG}: 2 run(s), final human return" in done.stdout
+
+
+def test_team_game_counts_frequencies_in_real_steps(tmp_path: pathlib.Path, monkeypatch, capsys) -> None:
+    """KAZ, human + 3 AI archers, 2 copies: 6 slots. Checkpoints and evals every 384 real steps (= 64 vec steps)."""
+    run_train(
+        monkeypatch,
+        *("--algo", "ppo", "--env", "rlhg/KAZTeam-v0", "-conf", CONFIGS / "ppo.yml", "-n", 768, "-f", tmp_path),
+        *("--seed", 0, "--eval-freq", 384, "--save-freq", 384, "--eval-episodes", 1, "--verbose", 0),
+        *("-params", "n_steps:64", "batch_size:128", "--env-kwargs", "max_cycles:60"),
+    )
+    run = tmp_path / "ppo" / "rlhg-KAZTeam-v0_1"
+    assert sorted(p.name for p in run.glob("rl_model_*_steps.zip")) == ["rl_model_384_steps.zip", "rl_model_768_steps.zip"]
+    evaluations = np.load(run / "evaluations.npz")
+    assert list(evaluations["timesteps"]) == [384, 768]
+    assert evaluations["human_results"].shape == evaluations["results"].shape
+    monitor = pd.read_csv(run / "team.monitor.csv", skiprows=1)
+    assert len(monitor) > 0 and (monitor["l"] <= 60).all()
+    model = ALGOS["ppo"].load(run / "rlhg-KAZTeam-v0.zip", device="cpu")
+    assert model.num_timesteps == 768 and model.n_envs == 6
+    # RLHG from that PPO agent on the team game: Stage I and II over all 6 slots, the frozen agent as filler
+    run_train(
+        monkeypatch,
+        *("--algo", "rlhg", "--env", "rlhg/KAZTeam-v0", "-conf", CONFIGS / "rlhg.yml", "-n", 384, "-f", tmp_path),
+        *("--seed", 0, "--eval-freq", -1, "--verbose", 0, "--env-kwargs", "max_cycles:60", "filler:'pretrained'"),
+        *("-params", f"pretrained_agent:'{run / 'rlhg-KAZTeam-v0.zip'}'", "n_steps:64", "batch_size:128"),
+        "primitive_value_timesteps:384",
+    )
+    rlhg = RLHG.load(tmp_path / "rlhg" / "rlhg-KAZTeam-v0_1" / "rlhg-KAZTeam-v0.zip", device="cpu")
+    assert rlhg.primitive_value_fitted and rlhg.n_envs == 6 and rlhg.num_timesteps == 384 and rlhg.beta == 0.8
+    # rl-zoo3's enjoy loop reads one slot per env only with --n-envs 1: team games replay with 2 copies, quietly
+    run_enjoy(
+        monkeypatch, "--algo", "ppo", "--env", "rlhg/KAZTeam-v0", "-f", tmp_path, "--no-render", "-n", 130, "--n-envs", 2
+    )
+    assert f"Loading {run / 'rlhg-KAZTeam-v0.zip'}" in capsys.readouterr().out
+
+
+def test_trained_agent_ppo_zip_starts_hre(logs: pathlib.Path, tmp_path: pathlib.Path, monkeypatch) -> None:
+    """-i with a PPO zip for --algo hre: HRE.from_pretrained (the PPO weights), filler: pretrained is that zip."""
+    pretrained = logs / "ppo" / f"{TAG}_1" / f"{TAG}.zip"
+    run_train(
+        monkeypatch,
+        *("--algo", "hre", "--env", "rlhg/Tag-v0", "-conf", CONFIGS / "hre.yml", "-f", tmp_path, "--verbose", 0),
+        *("-i", pretrained, "-n", 64, "--eval-freq", -1, "-params", "pretrained_agent:None", "learning_rate:0.0"),
+    )
+    model = HRE.load(tmp_path / "hre" / f"{TAG}_1" / f"{TAG}.zip", device="cpu")
+    ppo = ALGOS["ppo"].load(pretrained, device="cpu")
+    assert model.from_pretrained_agent and model.observation_space.shape[0] == ppo.observation_space.shape[0] + 1
+    obs = np.random.default_rng(0).normal(size=(5, ppo.observation_space.shape[0])).astype(np.float32)
+    gated = np.hstack([obs, np.ones((5, 1), np.float32)])
+    # learning_rate 0: the PPO policy, widened with a zero weight for the gate
+    np.testing.assert_allclose(
+        model.policy.get_distribution(model.policy.obs_to_tensor(gated)[0]).distribution.probs.detach().numpy(),
+        ppo.policy.get_distribution(ppo.policy.obs_to_tensor(obs)[0]).distribution.probs.detach().numpy(),
+        rtol=1e-5,
+    )
+
+
+# ------------------------------------------------------------------------------------------ bad input
+
+
+def no_run_folders(folder: pathlib.Path) -> bool:
+    return not any(p.is_dir() for p in folder.glob("*/*"))
+
+
+def test_unknown_yaml_key_names_key_file_and_algo(tmp_path: pathlib.Path, monkeypatch) -> None:
+    config = tmp_path / "bad.yml"
+    entry = yaml.safe_load((CONFIGS / "ppo.yml").read_text())["rlhg/Tag-v0"]
+    config.write_text(yaml.safe_dump({"rlhg/Tag-v0": {**entry, "alpha": 2.0}}))  # alpha is RLHG's, not PPO's
+    with pytest.raises(ValueError, match=r"Unknown hyperparameter 'alpha' for --algo ppo \(PPO\).*bad\.yml"):
+        run_train(monkeypatch, "--algo", "ppo", "--env", "rlhg/Tag-v0", "-conf", config, "-n", 64, "-f", tmp_path / "l")
+    assert no_run_folders(tmp_path / "l")
+    with pytest.raises(ValueError, match=r"Unknown hyperparameter 'alpah' for --algo rlhg \(RLHG\)"):
+        run_train(
+            monkeypatch,
+            *("--algo", "rlhg", "--env", "rlhg/Tag-v0", "-conf", CONFIGS / "rlhg.yml", "-f", tmp_path / "l"),
+            *("-params", "alpah:1.0"),
+        )
+
+
+def test_missing_pretrained_agent(tmp_path: pathlib.Path, monkeypatch) -> None:
+    with pytest.raises(FileNotFoundError, match=r"pretrained_agent 'nowhere/ppo\.zip'.*rlhg\.yml.*does not exist"):
+        run_train(
+            monkeypatch,
+            *("--algo", "rlhg", "--env", "rlhg/Tag-v0", "-conf", CONFIGS / "rlhg.yml", "-f", tmp_path),
+            *("-params", "pretrained_agent:'nowhere/ppo.zip'"),
+        )
+    assert no_run_folders(tmp_path)
+
+
+def test_pretrained_agent_of_another_game(logs: pathlib.Path, tmp_path: pathlib.Path, monkeypatch) -> None:
+    """A Tag agent for KAZ: refused as the seat filler (beta < 1) and as the agent to fine-tune (beta = 1)."""
+    tag_zip = logs / "ppo" / f"{TAG}_1" / f"{TAG}.zip"
+    argv = ("--algo", "hre", "--env", "rlhg/KAZ-v0", "-conf", CONFIGS / "hre.yml", "-f", tmp_path, "--verbose", 0, "-n", 64)
+    with pytest.raises(
+        ValueError, match=r"pretrained_agent .*rlhg-Tag-v0\.zip.*hre\.yml.* does not fit rlhg/KAZ-v0 as the filler"
+    ):
+        run_train(monkeypatch, *argv, "-params", f"pretrained_agent:'{tag_zip}'")
+    assert no_run_folders(tmp_path)  # the run folder made before the env existed is gone
+    with pytest.raises(ValueError, match=r"pretrained_agent .*rlhg-Tag-v0\.zip.*does not fit the env.*action space"):
+        run_train(
+            monkeypatch, *argv, "-params", f"pretrained_agent:'{tag_zip}'", "beta:1.0", "--env-kwargs", "partner:'expert'"
+        )
+    assert no_run_folders(tmp_path)
+
+
+def test_rlhg_without_pretrained_agent_is_refused(tmp_path: pathlib.Path, monkeypatch) -> None:
+    config = tmp_path / "scratch.yml"
+    entry = yaml.safe_load((CONFIGS / "rlhg.yml").read_text())["rlhg/Tag-v0"]
+    del entry["pretrained_agent"]
+    config.write_text(yaml.safe_dump({"rlhg/Tag-v0": entry}))
+    with pytest.raises(ValueError, match="needs a fitted primitive value.*pretrained_agent"):
+        run_train(monkeypatch, "--algo", "rlhg", "--env", "rlhg/Tag-v0", "-conf", config, "-f", tmp_path / "l")
+    assert no_run_folders(tmp_path / "l")
+
+
+def test_unknown_env_id(tmp_path: pathlib.Path, monkeypatch) -> None:
+    with pytest.raises(ValueError, match="rlhg/Tagg-v0 not found in gym registry, you maybe meant rlhg/Tag-v0"):
+        run_train(monkeypatch, "--algo", "ppo", "--env", "rlhg/Tagg-v0", "-conf", CONFIGS / "ppo.yml", "-f", tmp_path)
+    assert not any(tmp_path.iterdir())
+
+
+def test_rlhg_optimization_builds_trials_from_the_pretrained_agent(logs: pathlib.Path, tmp_path: pathlib.Path, monkeypatch):
+    """-optimize with pretrained_agent: every trial is RLHG.from_pretrained (else "gain" could not train), beta sampled."""
+    import optuna
+
+    pretrained = logs / "ppo" / f"{TAG}_1" / f"{TAG}.zip"
+    storage = tmp_path / "rlhg.log"
+    run_train(
+        monkeypatch,
+        *("--algo", "rlhg", "--env", "rlhg/Tag-v0", "-conf", CONFIGS / "rlhg.yml", "-f", tmp_path, "--verbose", 0),
+        *("-optimize", "--n-trials", 1, "-n", 256, "--n-evaluations", 1, "--eval-episodes", 1, "--no-optim-plots"),
+        *("--storage", storage, "--study-name", "tag-rlhg", "--sampler", "random", "--seed", 3),
+        *("-params", f"pretrained_agent:'{pretrained}'", "primitive_value_timesteps:256", "n_envs:1"),
+    )
+    assert ALGOS["rlhg"] is RLHG  # restored after the study
+    backend = optuna.storages.journal.JournalFileBackend(str(storage))
+    study = optuna.load_study(study_name="tag-rlhg", storage=optuna.storages.JournalStorage(backend))
+    (trial,) = study.get_trials(states=[optuna.trial.TrialState.COMPLETE])
+    assert trial.params["human_advantage"] in ("gain", "positive_gain") and 0.5 <= trial.params["beta"] <= 1.0
+    assert "net_arch" not in trial.params  # the architecture is the pretrained agent's
+
+
+def test_trained_agent_rlhg_zip_continues_without_stage_one(
+    rlhg_run: pathlib.Path, logs: pathlib.Path, tmp_path: pathlib.Path, monkeypatch
+) -> None:
+    """-i with an RLHG zip continues it; pretrained_agent then only names the filler of agent-only episodes."""
+    pretrained = logs / "ppo" / f"{TAG}_1" / f"{TAG}.zip"
+    run_train(
+        monkeypatch,
+        *("--algo", "rlhg", "--env", "rlhg/Tag-v0", "-conf", CONFIGS / "rlhg.yml", "-f", tmp_path, "--verbose", 0),
+        *("-i", rlhg_run / f"{TAG}.zip", "-n", 2048, "--eval-freq", -1, "-params", f"pretrained_agent:'{pretrained}'"),
+    )
+    assert "human/primitive_value_loss" not in progress(tmp_path / "rlhg" / f"{TAG}_1")  # V_phi came with the zip
+    model = RLHG.load(tmp_path / "rlhg" / f"{TAG}_1" / f"{TAG}.zip", device="cpu")
+    assert model.primitive_value_fitted and model.num_timesteps == 2048

@@ -1,0 +1,59 @@
+# Stock PPO (the self-centred agent pi_0) on the project's games, rl-zoo3 schema.
+# Train: python -m sb3_rlhg.train --algo ppo --env rlhg/KAZ-v0 -conf zoo_configs/ppo.yml
+# The partner in the human's seat and beta are env settings (env_kwargs); see wrappers.SingleAIEnv.
+
+# with the expert archer beside it, pi_0 goes from 0.5 to 6.5 own kills per game in 150k steps
+# (task return 37 -> 42) while the human's kills fall from 40 to 35: the conflict RLHG addresses.
+rlhg/KAZ-v0:
+  n_envs: 4
+  n_timesteps: !!float 3e5
+  policy: MlpPolicy
+  n_steps: 512
+  batch_size: 256
+  n_epochs: 4
+  ent_coef: 0.01
+  learning_rate: !!float 3e-4
+  env_kwargs:
+    partner: expert
+
+# pi_0 learns to chase with a random partner: with the expert in the loop (15 tags of 100 steps on its own)
+# the AI's share of the task reward is too small to learn from in 150k steps (AI tags stay ~1 per episode,
+# also with gamma 0.95, lr 1e-3, 10 epochs, VecNormalize); with a random partner it reaches ~17 (see the
+# issue #4 report). RLHG/HRE then fine-tune it with the expert (rlhg.yml, hre.yml).
+rlhg/Tag-v0:
+  n_envs: 4
+  n_timesteps: !!float 2e5
+  policy: MlpPolicy
+  n_steps: 512
+  batch_size: 256
+  n_epochs: 4
+  ent_coef: 0.01
+  learning_rate: !!float 3e-4
+  env_kwargs:
+    partner: random
+
+rlhg/Spread-v0:
+  n_envs: 4
+  n_timesteps: !!float 2e5
+  policy: MlpPolicy
+  n_steps: 512
+  batch_size: 256
+  n_epochs: 4
+  ent_coef: 0.01
+  learning_rate: !!float 3e-4
+  env_kwargs:
+    partner: expert
+
+# KAZ with a human archer and three AI archers (one shared policy, a SuperSuit vec env):
+# n_envs counts game copies; each has 3 AI slots, so a rollout is n_envs * 3 * n_steps steps.
+rlhg/KAZTeam-v0:
+  n_envs: 2
+  n_timesteps: !!float 3e5
+  policy: MlpPolicy
+  n_steps: 256
+  batch_size: 256
+  n_epochs: 4
+  ent_coef: 0.01
+  learning_rate: !!float 3e-4
+  env_kwargs:
+    partner: expert

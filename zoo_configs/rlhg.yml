@@ -1,0 +1,87 @@
+# RLHG (Gao et al., ICLR 2024) fine-tuning of a pretrained PPO agent, rl-zoo3 schema plus the RLHG keys:
+#   pretrained_agent           PPO zip (train it with ppo.yml); the model is RLHG.from_pretrained(zip, env, ...):
+#                              its policy and policy_kwargs are the zip's, Stage I (V_phi) runs and is logged first
+#   primitive_value_timesteps  Stage I length (env steps, not counted in n_timesteps)
+#   alpha                      weight of the human-centred advantage
+#   human_advantage            gain | positive_gain
+#   beta                       P(human-agent episode): goes into env_kwargs["beta"]; with beta < 1 the env needs
+#                              env_kwargs filler (here the frozen pretrained agent) and appends the task-gate flag
+# Paths are relative to the working directory; override with -params pretrained_agent:"'path/to/ppo.zip'".
+# Train: python -m sb3_rlhg.train --algo rlhg --env rlhg/KAZ-v0 -conf zoo_configs/rlhg.yml
+
+rlhg/KAZ-v0:
+  n_envs: 4
+  n_timesteps: !!float 2e5
+  policy: MlpPolicy
+  pretrained_agent: logs/ppo/rlhg-KAZ-v0_1/rlhg-KAZ-v0.zip
+  primitive_value_timesteps: 20000
+  alpha: 2.0
+  human_advantage: gain
+  beta: 0.8
+  n_steps: 512
+  batch_size: 256
+  n_epochs: 4
+  ent_coef: 0.01
+  learning_rate: !!float 3e-4
+  human_learning_rate: !!float 3e-4
+  env_kwargs:
+    partner: expert
+    filler: pretrained
+
+rlhg/Tag-v0:
+  n_envs: 4
+  n_timesteps: !!float 2e5
+  policy: MlpPolicy
+  pretrained_agent: logs/ppo/rlhg-Tag-v0_1/rlhg-Tag-v0.zip
+  primitive_value_timesteps: 20000
+  alpha: 2.0
+  human_advantage: gain
+  beta: 0.8
+  n_steps: 512
+  batch_size: 256
+  n_epochs: 4
+  ent_coef: 0.01
+  learning_rate: !!float 3e-4
+  human_learning_rate: !!float 3e-4
+  env_kwargs:
+    partner: expert
+    filler: pretrained
+
+rlhg/Spread-v0:
+  n_envs: 4
+  n_timesteps: !!float 1e5
+  policy: MlpPolicy
+  pretrained_agent: logs/ppo/rlhg-Spread-v0_1/rlhg-Spread-v0.zip
+  primitive_value_timesteps: 10000
+  alpha: 2.0
+  human_advantage: gain
+  beta: 0.8
+  n_steps: 512
+  batch_size: 256
+  n_epochs: 4
+  ent_coef: 0.01
+  learning_rate: !!float 3e-4
+  human_learning_rate: !!float 3e-4
+  env_kwargs:
+    partner: expert
+    filler: pretrained
+
+# n_envs counts game copies (3 AI slots each)
+rlhg/KAZTeam-v0:
+  n_envs: 2
+  n_timesteps: !!float 2e5
+  policy: MlpPolicy
+  pretrained_agent: logs/ppo/rlhg-KAZTeam-v0_1/rlhg-KAZTeam-v0.zip
+  primitive_value_timesteps: 20000
+  alpha: 2.0
+  human_advantage: gain
+  beta: 0.8
+  n_steps: 256
+  batch_size: 256
+  n_epochs: 4
+  ent_coef: 0.01
+  learning_rate: !!float 3e-4
+  human_learning_rate: !!float 3e-4
+  env_kwargs:
+    partner: expert
+    filler: pretrained
