@@ -11,3 +11,5 @@ fi
 .venv/bin/python -m pip install --quiet --upgrade pip
 .venv/bin/python -m pip install --quiet -c constraints/cpu.txt torch
 .venv/bin/python -m pip install --quiet -c constraints/cpu.txt -e ".[dev]"
+# Overcooked (wrappers.overcooked) uses only overcooked-ai's MDP and data: its declared deps (gym, pygame, ipython) clash
+.venv/bin/python -m pip install --quiet --no-deps overcooked-ai==1.1.0

@@ -159,7 +159,7 @@ def test_beta_below_one_needs_filler() -> None:
 
 
 def test_unsupported_game() -> None:
-    with pytest.raises(ValueError, match=r"Unsupported game 'pong'.*'kaz', 'spread', 'tag'"):
+    with pytest.raises(ValueError, match=r"Unsupported game 'pong'.*'kaz', 'overcooked', 'spread', 'tag'"):
         embed_partner("pong")
     with pytest.raises(ValueError, match="Unsupported game"):
         make_game("simple_adversary_v3")

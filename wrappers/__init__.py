@@ -7,11 +7,15 @@
   ``rlhg/KAZ-v0``, ``rlhg/Tag-v0``, ``rlhg/Spread-v0``.
 - :mod:`wrappers.recording`: ``DemoRecorder`` records the human's seat into demonstration files.
 - :mod:`wrappers.cloning`: behaviour cloning of demonstrations into a zip ``PolicyPartner.load`` reads.
+- :mod:`wrappers.overcooked`: ``OvercookedGame`` (overcooked-ai, the layouts of Carroll et al.'s human data),
+  registered as ``rlhg/Overcooked-<layout>-v0``; :mod:`wrappers.overcooked_data` turns the human trials
+  into demonstrations.
 - :mod:`wrappers.keyboard`: ``KeyboardPartner``, a person in the seat (``scripts/play.py``).
 """
 
 from wrappers.embed import PartnerEmbeddedEnv, embed_partner
 from wrappers.games import GAMES, Game, KAZGame, SpreadGame, TagGame, make_game
+from wrappers.overcooked import OvercookedGame
 from wrappers.partners import (
     SKILLS,
     KAZArcherPartner,
@@ -33,6 +37,7 @@ __all__ = [
     "Game",
     "KAZArcherPartner",
     "KAZGame",
+    "OvercookedGame",
     "Partner",
     "PartnerEmbeddedEnv",
     "PolicyPartner",

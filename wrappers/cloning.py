@@ -37,7 +37,7 @@ from wrappers.atomic import atomic_open
 from wrappers.recording import DemonstrationError, Demonstrations
 
 #: what a no-op is in each game's seats (KAZ: do nothing; MPE: no movement)
-IDLE_ACTIONS = {"kaz": 5, "tag": 0, "spread": 0}
+IDLE_ACTIONS = {"kaz": 5, "tag": 0, "spread": 0, "overcooked": 4}
 
 
 @dataclass

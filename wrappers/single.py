@@ -12,6 +12,7 @@ import gymnasium as gym
 import numpy as np
 
 from wrappers.embed import PartnerEmbeddedEnv, embed_partner
+from wrappers.overcooked import OVERCOOKED_ENV_IDS
 
 
 class SingleAIEnv(gym.Env):
@@ -64,7 +65,12 @@ class SingleAIEnv(gym.Env):
         self.observation_space = self.embedded.observation_space(self.seat)
         self.action_space = self.embedded.action_space(self.seat)
         self.render_mode = render_mode
-        self.metadata = {**self.metadata, "render_fps": self.embedded.metadata.get("render_fps")}
+        self.metadata = {
+            **self.metadata,
+            # the game's own modes (Overcooked renders text: "ansi", "human")
+            "render_modes": list(self.embedded.metadata.get("render_modes") or self.metadata["render_modes"]),
+            "render_fps": self.embedded.metadata.get("render_fps"),
+        }
         self._last_obs = np.zeros(self.observation_space.shape, dtype=np.float32)
 
     @property
@@ -126,6 +132,7 @@ ENV_IDS = {
     "rlhg/KAZ-v0": "wrappers.single:make_kaz",
     "rlhg/Tag-v0": "wrappers.single:make_tag",
     "rlhg/Spread-v0": "wrappers.single:make_spread",
+    **OVERCOOKED_ENV_IDS,  # rlhg/Overcooked-<layout>-v0 (wrappers.overcooked)
 }
 
 
