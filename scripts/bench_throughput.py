@@ -52,22 +52,26 @@ def main() -> None:
     for model in models.values():  # warm-up (first-call overheads), untimed
         model.learn(args.n_steps * args.n_envs)
 
-    def steps_per_second(model) -> float:
+    def steps_per_second(name: str) -> float:
         # CPU time of this single-threaded process: less disturbed by other VMs than wall time.
         start = time.process_time()
-        model.learn(block, reset_num_timesteps=False)
+        if name == "stage1":  # Stage I: rollouts of the frozen policy and the V_phi fit, no policy update
+            rlhg.estimate_primitive_value(block)
+        else:
+            models[name].learn(block, reset_num_timesteps=False)
         return block / (time.process_time() - start)
 
-    names = list(models)
-    rlhg_ratios, noise_ratios = [], []
+    names = [*models, "stage1"]
+    rlhg_ratios, noise_ratios, stage1_ratios = [], [], []
     for round_index in range(args.rounds):
-        order = names[round_index % 3 :] + names[: round_index % 3]
-        sps = {name: steps_per_second(models[name]) for name in order}
+        shift = round_index % len(names)
+        sps = {name: steps_per_second(name) for name in names[shift:] + names[:shift]}
         rlhg_ratios.append(sps["rlhg"] / sps["ppo"])
         noise_ratios.append(sps["ppo_again"] / sps["ppo"])
+        stage1_ratios.append(sps["stage1"] / sps["ppo"])
         print(
             f"round {round_index:2d}: ppo {sps['ppo']:7.0f}  ppo_again {sps['ppo_again']:7.0f}  rlhg {sps['rlhg']:7.0f} "
-            f"steps/s   rlhg/ppo {rlhg_ratios[-1]:.3f}"
+            f"stage1 {sps['stage1']:7.0f} steps/s   rlhg/ppo {rlhg_ratios[-1]:.3f}"
         )
     print(
         f"env {args.env}, n_envs {args.n_envs}, n_steps {args.n_steps}, batch {args.batch_size}, epochs {args.n_epochs}, "
@@ -77,6 +81,7 @@ def main() -> None:
         f"noise floor: ppo_again/ppo median {statistics.median(noise_ratios):.3f} "
         f"(quartiles {np.quantile(noise_ratios, 0.25):.3f}..{np.quantile(noise_ratios, 0.75):.3f})"
     )
+    print(f"stage1/ppo median {statistics.median(stage1_ratios):.3f} (Stage I does no policy update)")
     print(f"rlhg/ppo quartiles {np.quantile(rlhg_ratios, 0.25):.3f}..{np.quantile(rlhg_ratios, 0.75):.3f}")
     print(f"rlhg/ppo steps-per-second ratio: {statistics.median(rlhg_ratios):.2f}")
 
