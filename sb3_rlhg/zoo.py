@@ -148,6 +148,7 @@ def resolve_partners(env_kwargs: dict[str, Any], pretrained_agent: str | None = 
     """
     Env kwargs with ``partner``/``filler`` given as a ``.zip`` path (or ``filler: pretrained``) loaded as
     :class:`wrappers.PolicyPartner`; YAML can only hold strings, the env wants partner objects.
+    ``partner_deterministic`` / ``filler_deterministic`` (default true) choose whether they sample.
 
     :param env_kwargs: the env kwargs from YAML or the command line
     :param pretrained_agent: the zip that ``"pretrained"`` stands for
@@ -155,6 +156,8 @@ def resolve_partners(env_kwargs: dict[str, Any], pretrained_agent: str | None = 
     """
     resolved = dict(env_kwargs)
     for key in ("partner", "filler"):
+        # ``partner_deterministic: false``: a zip partner samples its actions (as behaviour-cloned humans should)
+        deterministic = bool(resolved.pop(f"{key}_deterministic", True))
         value = resolved.get(key)
         if value == "pretrained":
             if pretrained_agent is None:
@@ -163,7 +166,7 @@ def resolve_partners(env_kwargs: dict[str, Any], pretrained_agent: str | None = 
         if isinstance(value, str) and value.endswith(".zip"):
             if not os.path.isfile(value):
                 raise FileNotFoundError(f"env_kwargs {key}: {value!r} does not exist (expected an SB3 model zip)")
-            resolved[key] = PolicyPartner.load(value)
+            resolved[key] = PolicyPartner.load(value, deterministic=deterministic)
     return resolved
 
 

@@ -11,6 +11,7 @@ evaluation whose ``DONE.json`` / ``eval_<partner>.json`` exists is skipped; a ru
     .venv/bin/python scripts/study.py                          # KAZ and Tag, 5 seeds, ablations on Tag
     .venv/bin/python scripts/study.py --games Tag --seeds 0 1 --scale 0.1
     .venv/bin/python scripts/study.py --summarize-only         # tables and plots from what has run
+    .venv/bin/python scripts/study.py --games Overcooked-cramped_room Overcooked-coordination_ring --ablations-on ""
 
 Writes ``<out>/summary.json`` (IQM and 95 % stratified-bootstrap CIs over seeds, with rliable) and
 ``<out>/results.md`` with the tables and plots; ``--publish`` also copies them to ``results/summary.json``
@@ -32,13 +33,34 @@ import numpy as np
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
-#: Per game: the gymnasium id and the step budgets (pretraining, extra steps for every continuation, Stage I).
+#: Per game: the gymnasium id, the step budgets (pretraining, extra steps for every continuation, Stage I),
+#: the partner the agents train with, the partners they are evaluated with, and the headline evaluation partner.
+SCRIPTED = {"train": {"partner": "novice"}, "eval": {"novice": {"partner": "novice"}, "expert": {"partner": "expert"}}}
+CLONES = "runs/overcooked_clones"  # scripts/clone_overcooked_humans.py writes <layout>/bc.zip and h_proxy.zip here
+
+
+def _overcooked(layout: str) -> dict:
+    clone = {"partner_deterministic": False}  # behaviour-cloned humans sample their actions
+    return {
+        "env": f"rlhg/Overcooked-{layout}-v0",
+        "pretrain": 300_000,
+        "extra": 150_000,
+        "stage1": 30_000,
+        "layout": layout,
+        # Carroll et al.'s protocol: train with BC (cloned from the train trials), evaluate with H_proxy (test trials).
+        "train": {"partner": f"{CLONES}/{layout}/bc.zip", **clone, "reward_shaping": 1.0},
+        "eval": {"H_proxy": {"partner": f"{CLONES}/{layout}/h_proxy.zip", **clone}},
+        "headline": "H_proxy",
+    }
+
+
 GAMES = {
-    "KAZ": {"env": "rlhg/KAZ-v0", "pretrain": 300_000, "extra": 150_000, "stage1": 30_000},
-    "Tag": {"env": "rlhg/Tag-v0", "pretrain": 300_000, "extra": 150_000, "stage1": 30_000},
+    "KAZ": {"env": "rlhg/KAZ-v0", "pretrain": 300_000, "extra": 150_000, "stage1": 30_000, **SCRIPTED, "headline": "novice"},
+    "Tag": {"env": "rlhg/Tag-v0", "pretrain": 300_000, "extra": 150_000, "stage1": 30_000, **SCRIPTED, "headline": "novice"},
+    "Overcooked-cramped_room": _overcooked("cramped_room"),
+    "Overcooked-coordination_ring": _overcooked("coordination_ring"),
 }
 AGENTS = ("ppo_pretrained", "ppo_continued", "hre", "rlhg")
-EVAL_PARTNERS = ("novice", "expert")
 
 
 @dataclass
@@ -63,8 +85,8 @@ def runs_for(game: str, seed: int, ablations: bool) -> list[Run]:
     # explained variance rose from 0.16-0.32 (lr 3e-4, 4 epochs) to 0.83-0.87. HRE gets the same human learning rate.
     human = {"human_learning_rate": 1e-3}
     stage1 = {"primitive_value_epochs": 10}
-    novice = {"partner": "novice"}
-    gated = {"partner": "novice", "filler": "pretrained"}  # agent-only episodes: the frozen pi_0 plays the seat
+    novice = dict(GAMES[game]["train"])  # the training partner (the novice, or Overcooked's BC clone)
+    gated = {**novice, "filler": "pretrained"}  # agent-only episodes: the frozen pi_0 plays the seat
     runs = [
         Run(game, seed, "ppo_pretrained", "ppo", env_kwargs=novice),
         Run(game, seed, "ppo_continued", "ppo", env_kwargs=novice, start_from_pretrained=True),
@@ -147,6 +169,16 @@ def train(run: Run, out: pathlib.Path, scale: float) -> None:
     )
 
 
+def ensure_clones(game: str) -> None:
+    """Overcooked: build the BC and H_proxy clones of the layout if they are not there yet."""
+    layout = GAMES[game].get("layout")
+    if layout is None or all((ROOT / CLONES / layout / name).exists() for name in ("bc.zip", "h_proxy.zip")):
+        return
+    cmd = [sys.executable, str(ROOT / "scripts" / "clone_overcooked_humans.py"), "--layout", layout, "--out-dir", CLONES]
+    print(f"[{time.strftime('%H:%M:%S')}] {game}: cloning the human trials: {' '.join(cmd[1:])}", flush=True)
+    subprocess.run(cmd, cwd=ROOT, check=True)
+
+
 def evaluate(run: Run, out: pathlib.Path, partner: str, episodes: int) -> dict:
     """Task and human return of the run's final agent over ``episodes`` human-agent episodes with ``partner``."""
     path = run.folder(out) / f"eval_{partner}.json"
@@ -159,14 +191,16 @@ def evaluate(run: Run, out: pathlib.Path, partner: str, episodes: int) -> dict:
     import wrappers  # noqa: F401  (registers the ids)
     from sb3_rlhg import HRE, RLHG
     from sb3_rlhg.evaluation import evaluate_human_gain
+    from sb3_rlhg.zoo import resolve_partners
 
     algo = {"ppo": PPO, "hre": HRE, "rlhg": RLHG}[run.algo]
     model = algo.load(final_zip(run, out), device="cpu")
     env_id = GAMES[run.game]["env"]
-    probe = gym.make(env_id, partner=partner)
+    env_kwargs = resolve_partners(GAMES[run.game]["eval"][partner])
+    probe = gym.make(env_id, **env_kwargs)
     gate = model.observation_space.shape[0] == probe.observation_space.shape[0] + 1  # trained with the task gate
     probe.close()
-    env = make_vec_env(env_id, n_envs=4, seed=10_000 + run.seed, env_kwargs={"partner": partner, "task_gate": gate})
+    env = make_vec_env(env_id, n_envs=4, seed=10_000 + run.seed, env_kwargs={**env_kwargs, "task_gate": gate})
     returns = evaluate_human_gain(model, env, episodes, deterministic=True)
     record = {
         "task": returns.task.tolist(),
@@ -194,7 +228,7 @@ def summarize(out: pathlib.Path, games: list[str], seeds: list[int], ablations_o
     for game in games:
         game_summary: dict = {"seeds": [], "eval_partners": {}}
         names = [run.name for run in runs_for(game, seeds[0], ablations=game == ablations_on)]
-        for partner in EVAL_PARTNERS:
+        for partner in GAMES[game]["eval"]:
             per_agent = {}
             for name in names:
                 values = []
@@ -219,8 +253,10 @@ def summarize(out: pathlib.Path, games: list[str], seeds: list[int], ablations_o
                     "human_per_seed": human.tolist(),
                 }
             game_summary["eval_partners"][partner] = per_agent
-        novice = game_summary["eval_partners"].get("novice", {})
-        game_summary.update({name: novice[name] for name in AGENTS if name in novice})  # games.<Game>.<agent>: novice
+        novice = game_summary["eval_partners"].get(GAMES[game]["headline"], {})
+        # games.<Game>.<agent>: evaluated with the headline partner (the novice; H_proxy for Overcooked)
+        game_summary.update({name: novice[name] for name in AGENTS if name in novice})
+        game_summary["headline_partner"] = GAMES[game]["headline"]
         game_summary["seeds"] = sorted({s for agent in novice.values() for s in agent["seeds"]})
         commands = []
         for seed in seeds:
@@ -287,10 +323,11 @@ def main() -> None:
 
     if not args.summarize_only:
         for game in args.games:
+            ensure_clones(game)
             for seed in args.seeds:
                 for run in runs_for(game, seed, ablations=game == args.ablations_on):
                     train(run, args.out, args.scale)
-                    for partner in EVAL_PARTNERS:
+                    for partner in GAMES[game]["eval"]:
                         evaluate(run, args.out, partner, args.eval_episodes)
     summarize(args.out, args.games, args.seeds, args.ablations_on or None)
     print(f"wrote {args.out / 'summary.json'} and {args.out / 'results.md'}")

@@ -80,9 +80,10 @@ def test_registration() -> None:
 
 @pytest.mark.parametrize("algo", ["ppo", "rlhg", "hre"])
 def test_configs_cover_every_game_with_valid_keys(algo: str) -> None:
-    """Every entry names the four games, and every key is consumed by rl-zoo3, by us, or by the algorithm."""
+    """Every entry names the games, and every key is consumed by rl-zoo3, by us, or by the algorithm."""
     entries = yaml.safe_load((CONFIGS / f"{algo}.yml").read_text())
-    assert set(entries) == {"rlhg/KAZ-v0", "rlhg/Tag-v0", "rlhg/Spread-v0", "rlhg/KAZTeam-v0"}
+    overcooked = {f"rlhg/Overcooked-{layout}-v0" for layout in ("cramped_room", "coordination_ring")}
+    assert set(entries) == {"rlhg/KAZ-v0", "rlhg/Tag-v0", "rlhg/Spread-v0", "rlhg/KAZTeam-v0", *overcooked}
     zoo.register()
     allowed = zoo._constructor_parameters(ALGOS[algo]) | {"n_envs", "n_timesteps", "env_kwargs", *zoo.RLHG_ZOO_KEYS}
     for env_id, entry in entries.items():
@@ -324,3 +325,18 @@ def test_trained_agent_rlhg_zip_continues_without_stage_one(
     assert "human/primitive_value_loss" not in progress(tmp_path / "rlhg" / f"{TAG}_1")  # V_phi came with the zip
     model = RLHG.load(tmp_path / "rlhg" / f"{TAG}_1" / f"{TAG}.zip", device="cpu")
     assert model.primitive_value_fitted and model.num_timesteps == 2048
+
+
+def test_zip_partners_sample_when_asked(tmp_path):
+    import gymnasium as gym
+    from stable_baselines3 import PPO
+
+    from sb3_rlhg.zoo import resolve_partners
+
+    env = gym.make("rlhg/Tag-v0")
+    path = tmp_path / "partner.zip"
+    PPO("MlpPolicy", env, n_steps=32, batch_size=32).save(path)
+    sampled = resolve_partners({"partner": str(path), "partner_deterministic": False, "max_cycles": 50})
+    default = resolve_partners({"partner": str(path)})
+    assert "partner_deterministic" not in sampled and sampled["max_cycles"] == 50  # consumed, the rest kept
+    assert sampled["partner"].deterministic is False and default["partner"].deterministic is True

@@ -253,6 +253,13 @@ def action_index(action: Any) -> int:
     return Action.ACTION_TO_INDEX[key]
 
 
+class UnsupportedRenderModeError(ValueError, TypeError):
+    """
+    A render mode the env does not have. Also a ``TypeError``, because SB3's ``make_vec_env`` asks every
+    env id for ``render_mode="rgb_array"`` and retries without it only on a ``TypeError``.
+    """
+
+
 class OvercookedParallelEnv(ParallelEnv):
     """Two cooks (``player_0``, ``player_1``) in one of the human data's layouts, as a PettingZoo ParallelEnv.
 
@@ -299,7 +306,9 @@ class OvercookedParallelEnv(ParallelEnv):
         if int(horizon) < 1:
             raise ValueError(f"horizon={horizon!r}: expected a positive number of steps")
         if render_mode not in (None, *self.metadata["render_modes"]):
-            raise ValueError(f"render_mode={render_mode!r}: expected None or one of {self.metadata['render_modes']}")
+            raise UnsupportedRenderModeError(
+                f"render_mode={render_mode!r}: expected None or one of {self.metadata['render_modes']}"
+            )
         self.layout = layout
         self.horizon = int(horizon)
         self.observation = observation

@@ -75,3 +75,45 @@ rlhg/KAZTeam-v0:
   env_kwargs:
     partner: expert
     filler: pretrained
+
+# Overcooked: HRE from the PPO_BC agent.
+rlhg/Overcooked-cramped_room-v0:
+  n_envs: 4
+  n_timesteps: !!float 3e5
+  policy: MlpPolicy
+  pretrained_agent: logs/ppo/rlhg-Overcooked-cramped_room-v0_1/rlhg-Overcooked-cramped_room-v0.zip
+  alpha: 2.0
+  beta: 0.8
+  n_steps: 400
+  batch_size: 400
+  n_epochs: 4
+  ent_coef: 0.01
+  learning_rate: !!float 3e-4
+  human_learning_rate: !!float 1e-3
+  env_kwargs:
+    # the BC clone of the train trials (scripts/clone_overcooked_humans.py); H_proxy is for evaluation only
+    partner: runs/overcooked_clones/cramped_room/bc.zip
+    partner_deterministic: false
+    reward_shaping: 1.0
+    filler: pretrained
+
+rlhg/Overcooked-coordination_ring-v0:
+  n_envs: 4
+  n_timesteps: !!float 3e5
+  policy: MlpPolicy
+  pretrained_agent: logs/ppo/rlhg-Overcooked-coordination_ring-v0_1/rlhg-Overcooked-coordination_ring-v0.zip
+  alpha: 2.0
+  beta: 0.8
+  n_steps: 400
+  batch_size: 400
+  n_epochs: 4
+  ent_coef: 0.01
+  learning_rate: !!float 3e-4
+  human_learning_rate: !!float 1e-3
+  env_kwargs:
+    # the BC clone of the train trials (scripts/clone_overcooked_humans.py); H_proxy is for evaluation only
+    partner: runs/overcooked_clones/coordination_ring/bc.zip
+    partner_deterministic: false
+    reward_shaping: 1.0
+    filler: pretrained
+

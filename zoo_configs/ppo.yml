@@ -57,3 +57,35 @@ rlhg/KAZTeam-v0:
   learning_rate: !!float 3e-4
   env_kwargs:
     partner: expert
+
+# Overcooked with the partner cloned from the 2019 human trials (Carroll et al.), shaped reward on.
+rlhg/Overcooked-cramped_room-v0:
+  n_envs: 4
+  n_timesteps: !!float 3e5
+  policy: MlpPolicy
+  n_steps: 400
+  batch_size: 400
+  n_epochs: 4
+  ent_coef: 0.01
+  learning_rate: !!float 3e-4
+  env_kwargs:
+    # the BC clone of the train trials (scripts/clone_overcooked_humans.py); H_proxy is for evaluation only
+    partner: runs/overcooked_clones/cramped_room/bc.zip
+    partner_deterministic: false
+    reward_shaping: 1.0
+
+rlhg/Overcooked-coordination_ring-v0:
+  n_envs: 4
+  n_timesteps: !!float 3e5
+  policy: MlpPolicy
+  n_steps: 400
+  batch_size: 400
+  n_epochs: 4
+  ent_coef: 0.01
+  learning_rate: !!float 3e-4
+  env_kwargs:
+    # the BC clone of the train trials (scripts/clone_overcooked_humans.py); H_proxy is for evaluation only
+    partner: runs/overcooked_clones/coordination_ring/bc.zip
+    partner_deterministic: false
+    reward_shaping: 1.0
+

@@ -85,3 +85,51 @@ rlhg/KAZTeam-v0:
   env_kwargs:
     partner: expert
     filler: pretrained
+
+# Overcooked: RLHG from the PPO_BC agent; human goals = soups delivered and onions potted by the human.
+rlhg/Overcooked-cramped_room-v0:
+  n_envs: 4
+  n_timesteps: !!float 3e5
+  policy: MlpPolicy
+  pretrained_agent: logs/ppo/rlhg-Overcooked-cramped_room-v0_1/rlhg-Overcooked-cramped_room-v0.zip
+  primitive_value_timesteps: 30000
+  primitive_value_epochs: 10
+  human_advantage: gain
+  alpha: 2.0
+  beta: 0.8
+  n_steps: 400
+  batch_size: 400
+  n_epochs: 4
+  ent_coef: 0.01
+  learning_rate: !!float 3e-4
+  human_learning_rate: !!float 1e-3
+  env_kwargs:
+    # the BC clone of the train trials (scripts/clone_overcooked_humans.py); H_proxy is for evaluation only
+    partner: runs/overcooked_clones/cramped_room/bc.zip
+    partner_deterministic: false
+    reward_shaping: 1.0
+    filler: pretrained
+
+rlhg/Overcooked-coordination_ring-v0:
+  n_envs: 4
+  n_timesteps: !!float 3e5
+  policy: MlpPolicy
+  pretrained_agent: logs/ppo/rlhg-Overcooked-coordination_ring-v0_1/rlhg-Overcooked-coordination_ring-v0.zip
+  primitive_value_timesteps: 30000
+  primitive_value_epochs: 10
+  human_advantage: gain
+  alpha: 2.0
+  beta: 0.8
+  n_steps: 400
+  batch_size: 400
+  n_epochs: 4
+  ent_coef: 0.01
+  learning_rate: !!float 3e-4
+  human_learning_rate: !!float 1e-3
+  env_kwargs:
+    # the BC clone of the train trials (scripts/clone_overcooked_humans.py); H_proxy is for evaluation only
+    partner: runs/overcooked_clones/coordination_ring/bc.zip
+    partner_deterministic: false
+    reward_shaping: 1.0
+    filler: pretrained
+
