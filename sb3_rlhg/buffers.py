@@ -132,20 +132,19 @@ class RLHGRolloutBuffer(RolloutBuffer):
         NumPy's global one, so that PPO's own minibatch order is the same as without RLHG.
         """
         if not self._human_flat:
-            for name in ("human_returns", "gains", "human_present"):
-                array = getattr(self, name)
-                setattr(self, name, array.swapaxes(0, 1).reshape(array.shape[0] * array.shape[1], *array.shape[2:]))
+            # Once per rollout, in SB3's env-major sample order (``swap_and_flatten``), as PPO's ``get`` uses.
+            self.human_returns = self.swap_and_flatten(self.human_returns)
+            self.gains = self.swap_and_flatten(self.gains)
+            self.human_present = self.human_present.swapaxes(0, 1).reshape(-1)
+            self._human_observations = self.observations if self.generator_ready else self.swap_and_flatten(self.observations)
             self._human_flat = True
-        observations = self.flat_observations()
         n_samples = self.buffer_size * self.n_envs
         batch_size = n_samples if batch_size is None else batch_size
-        # SB3's flattening (swap_and_flatten) orders samples env-major: match it for the observations.
-        order_obs = observations if self.generator_ready else self.swap_and_flatten(self.observations)
         indices = np.arange(n_samples) if batch_size >= n_samples else rng.permutation(n_samples)
         for start in range(0, n_samples, batch_size):
             idx = indices[start : start + batch_size]
             yield HumanSamples(
-                self.to_torch(order_obs[idx]),
+                self.to_torch(self._human_observations[idx]),
                 self.to_torch(self.human_returns[idx]),
                 self.to_torch(self.gains[idx]),
                 self.to_torch(self.human_present[idx]),

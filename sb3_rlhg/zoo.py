@@ -53,7 +53,7 @@ from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 import wrappers  # noqa: F401  (registers rlhg/KAZ-v0, rlhg/Tag-v0, rlhg/Spread-v0)
 from sb3_rlhg.rlhg import HRE, RLHG
 from wrappers import PolicyPartner, embed_partner
-from wrappers.vec import make_vec_env as make_parallel_vec_env
+from wrappers.vec import make_team_vec_env as make_team_vec_env_of_game
 
 #: Multi-AI team games: gymnasium id -> settings of :func:`wrappers.embed_partner` (``game`` and game kwargs).
 TEAM_ENV_IDS: dict[str, dict[str, Any]] = {
@@ -122,8 +122,8 @@ def make_team_vec_env(
     monitor_dir: str | None = None,
 ) -> VecEnv:
     """
-    Build a team game as an SB3 ``VecEnv`` through SuperSuit (:func:`wrappers.vec.make_vec_env`, with
-    black death since KAZ players can die): ``n_envs`` game copies, one slot per AI seat.
+    Build a team game id as an SB3 ``VecEnv`` (:func:`wrappers.vec.make_team_vec_env`: SuperSuit, black
+    death for KAZ, partner objects copied per game copy): ``n_envs`` game copies, one slot per AI seat.
 
     :param env_id: a key of :data:`TEAM_ENV_IDS`
     :param n_envs: number of game copies
@@ -134,14 +134,7 @@ def make_team_vec_env(
     """
     game, settings = _team_settings(env_id, resolve_partners(env_kwargs or {}))
     monitor_kwargs = {} if monitor_dir is None else {"filename": os.path.join(monitor_dir, "team")}
-    return make_parallel_vec_env(
-        functools.partial(embed_partner, game),
-        n_envs=n_envs,
-        seed=seed,
-        env_kwargs=settings,
-        black_death=True,
-        monitor_kwargs=monitor_kwargs,
-    )
+    return make_team_vec_env_of_game(game, n_envs=n_envs, seed=seed, monitor_kwargs=monitor_kwargs, **settings)
 
 
 def resolve_partners(env_kwargs: dict[str, Any], pretrained_agent: str | None = None) -> dict[str, Any]:

@@ -20,7 +20,6 @@ and ``docs/results.md``.
 
 import argparse
 import json
-import os
 import pathlib
 import platform
 import shutil
@@ -114,9 +113,10 @@ def runs_for(game: str, seed: int, ablations: bool) -> list[Run]:
 
 
 def _write_json_atomic(path: pathlib.Path, payload: dict) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(json.dumps(payload, indent=2))
-    os.replace(tmp, path)
+    from wrappers.atomic import atomic_open
+
+    with atomic_open(path, "w") as file:
+        json.dump(payload, file, indent=2)
 
 
 def _cli_value(value: object) -> str:

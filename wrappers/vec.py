@@ -94,6 +94,7 @@ def make_team_vec_env(
     filler: Any = None,
     task_gate: bool | None = None,
     human_seat: str | None = None,
+    monitor_kwargs: dict[str, Any] | None = None,
     **game_kwargs: Any,
 ) -> VecEnv:
     """
@@ -110,6 +111,7 @@ def make_team_vec_env(
     :param filler: the agent-only seat filler (required when ``beta < 1``; deep-copied per copy)
     :param task_gate: append the human-present flag to the AI observations (default: ``beta < 1``)
     :param human_seat: the human's seat (default: the game's)
+    :param monitor_kwargs: arguments of the ``VecMonitor`` (e.g. ``filename``)
     :param game_kwargs: game settings, e.g. ``num_archers``, ``max_cycles``
     """
     from copy import deepcopy
@@ -128,4 +130,4 @@ def make_team_vec_env(
         )
 
     # KAZ archers can die before the game ends: their slots then see black death (zeros, no reward).
-    return make_vec_env(make_copy, n_envs=n_envs, seed=seed, black_death=game == "kaz")
+    return make_vec_env(make_copy, n_envs=n_envs, seed=seed, black_death=game == "kaz", monitor_kwargs=monitor_kwargs)
