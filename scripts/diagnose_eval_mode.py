@@ -1,9 +1,10 @@
 """
-Does the evaluation mode change the study's picture? Evaluates the study's final agents with sampled actions
-(the study evaluates KAZ and Tag with argmax actions) with one partner, and prints both beside each other.
-A diagnostic for docs/results.md; it writes ``<run>/eval_<partner>_sampled.json`` and a summary JSON.
+Does the evaluation mode change the study's picture? Evaluates the study's final agents with one partner in the
+mode the study does not use for that game (sampled actions on Tag, argmax on KAZ and Overcooked), and prints both
+modes beside each other. A diagnostic for docs/results.md; it writes ``<run>/eval_<partner>_sampled.json`` (or
+``_argmax.json``) and a summary JSON.
 
-    .venv/bin/python scripts/diagnose_eval_mode.py --game KAZ --seeds 0 --episodes 20
+    .venv/bin/python scripts/diagnose_eval_mode.py --game Tag --seeds 0 1 2 3 4 --episodes 50
 """
 
 import argparse
@@ -33,15 +34,17 @@ def main() -> None:
     args = parser.parse_args()
     th.set_num_threads(1)
     partner = args.partner or study.GAMES[args.game]["headline"]
+    study_deterministic = study.GAMES[args.game].get("eval_deterministic", True)
     rows = {}
     for name in study.AGENTS:
         for seed in args.seeds:
             run = study.Run(args.game, seed, name, {"ppo_pretrained": "ppo", "ppo_continued": "ppo"}.get(name, name))
-            argmax_path = run.folder(args.out) / f"eval_{partner}.json"
-            if not argmax_path.exists():
+            study_path = run.folder(args.out) / f"eval_{partner}.json"  # the study's own evaluation
+            if not study_path.exists():
                 continue
-            sampled = study.evaluate(run, args.out, partner, args.episodes, deterministic=False)
-            argmax = json.loads(argmax_path.read_text())
+            study_eval = json.loads(study_path.read_text())
+            other = study.evaluate(run, args.out, partner, args.episodes, deterministic=not study_deterministic)
+            argmax, sampled = (study_eval, other) if study_deterministic else (other, study_eval)
             rows.setdefault(name, []).append(
                 {
                     "seed": seed,
@@ -63,7 +66,9 @@ def main() -> None:
     }
     if args.json is not None:
         with atomic_open(args.json, "w") as file:
-            json.dump({"game": args.game, "partner": partner, "episodes": args.episodes, "agents": summary}, file, indent=2)
+            record = {"game": args.game, "partner": partner, "episodes": args.episodes, "agents": summary}
+            record["study_mode"] = "argmax" if study_deterministic else "sampled"
+            json.dump(record, file, indent=2)
 
 
 if __name__ == "__main__":

@@ -42,6 +42,25 @@ def test_study_runs_summarises_and_resumes(tmp_path):
     second = run_study(tmp_path)
     assert "seed 0 rlhg:" in second and "seed 0 hre:" not in second and "seed 0 ppo_pretrained:" not in second
     assert (tmp_path / "Tag" / "seed0" / "rlhg" / "DONE.json").exists()
+    assert "acting by argmax on Tag." in (tmp_path / "results.md").read_text()
+
+    # The evaluation-mode diagnostic evaluates in the mode the study does not use and keeps the study's file.
+    study_eval = (tmp_path / "Tag" / "seed0" / "rlhg" / "eval_novice.json").read_text()
+    cmd = [sys.executable, str(ROOT / "scripts" / "diagnose_eval_mode.py"), "--game", "Tag", "--seeds", "0"]
+    cmd += ["--episodes", "2", "--out", str(tmp_path), "--json", str(tmp_path / "eval_mode.json")]
+    result = subprocess.run(cmd, capture_output=True, text=True, timeout=600, cwd=ROOT)
+    assert result.returncode == 0, result.stderr[-3000:]
+    diagnosis = json.loads((tmp_path / "eval_mode.json").read_text())
+    assert diagnosis["study_mode"] == "argmax" and set(diagnosis["agents"]) == {
+        "ppo_pretrained",
+        "ppo_continued",
+        "hre",
+        "rlhg",
+    }
+    sampled = json.loads((tmp_path / "Tag" / "seed0" / "rlhg" / "eval_novice_sampled.json").read_text())
+    assert diagnosis["agents"]["rlhg"]["sampled_human"] == sampled["human_mean"]
+    assert diagnosis["agents"]["rlhg"]["argmax_human"] == json.loads(study_eval)["human_mean"]
+    assert (tmp_path / "Tag" / "seed0" / "rlhg" / "eval_novice.json").read_text() == study_eval
 
 
 def _agent(seeds, task, human):
