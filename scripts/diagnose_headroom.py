@@ -64,7 +64,7 @@ def play(game: str, teammate: str, partner: str, episodes: int, seed: int) -> di
     level = "expert" if teammate == "idle" else teammate  # the idle teammate only needs the game's idle action
     players = [env.unwrapped.embedded.game.scripted_partner(level, single.seat) for env in envs]
     # the AI seat's observation, shaped as the scripted players read it (KAZ: rows of 5)
-    obs_shape = single.embedded.observation_space(single.seat).shape
+    obs_shape = single.embedded.game.env.observation_space(single.seat).shape  # the embedding flattens it
     hooked = [ResetTeammate(env, player, seed + i) for i, (env, player) in enumerate(zip(envs, players, strict=True))]
     vec_env = DummyVecEnv([lambda env=env: env for env in hooked])
     vec_env.seed(10_000 + seed)

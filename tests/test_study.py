@@ -104,3 +104,16 @@ def test_progress_drops_the_stage_one_rows(tmp_path):
     frame = study_report.progress(tmp_path)
     assert frame["time/total_timesteps"].tolist() == [2048, 4096, 6144]
     assert frame["rollout/ep_rew_mean"].tolist() == [2, 3, 4]
+
+
+def test_headroom_teammates_play_the_ai_seat():
+    sys.path.insert(0, str(ROOT / "scripts"))
+    import diagnose_headroom
+
+    idle = diagnose_headroom.play("Tag", "idle", "novice", episodes=8, seed=0)
+    # An idle predator tags only when the fleeing prey runs into it: nearly every team tag is the human's.
+    assert idle["human_mean"] <= idle["task_mean"] <= idle["human_mean"] + 1 and idle["episodes"] == 8
+    expert = diagnose_headroom.play("Tag", "expert", "novice", episodes=8, seed=0)
+    # A scripted expert predator in the AI seat does tag: the team's tags exceed the human's.
+    assert expert["task_mean"] > expert["human_mean"] + 5
+    assert diagnose_headroom.play("Tag", "expert", "novice", episodes=8, seed=0) == expert  # seeded
