@@ -117,3 +117,13 @@ def test_headroom_teammates_play_the_ai_seat():
     # A scripted expert predator in the AI seat does tag: the team's tags exceed the human's.
     assert expert["task_mean"] > expert["human_mean"] + 5
     assert diagnose_headroom.play("Tag", "expert", "novice", episodes=8, seed=0) == expert  # seeded
+
+
+def test_headroom_on_kaz_reads_the_archer_rows():
+    sys.path.insert(0, str(ROOT / "scripts"))
+    import diagnose_headroom
+
+    idle = diagnose_headroom.play("KAZ", "idle", "novice", episodes=2, seed=0)
+    assert idle["task_mean"] == idle["human_mean"]  # an archer that never shoots kills nothing
+    expert = diagnose_headroom.play("KAZ", "expert", "novice", episodes=2, seed=0)  # reshapes the flat obs to rows
+    assert expert["task_mean"] > expert["human_mean"]
