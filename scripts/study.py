@@ -389,6 +389,7 @@ def write_report(out: pathlib.Path, summary: dict) -> None:
         seeds = game_summary["seeds"]
         rlhg_names = sorted({n for a in game_summary["eval_partners"].values() for n in a if n.startswith("rlhg")})
         names = [*AGENTS, *(["rlhg_warm"] if "rlhg_warm" in rlhg_names else [])]
+        lines += study_report.episode_lines(out, game, budgets["headline"], seeds, names)
         lines += study_report.diagnostic_lines(out, game, seeds, rlhg_names)
         curves = study_report.plot_learning_curves(out, game, seeds, names, budgets["pretrain"])
         if curves:

@@ -188,6 +188,39 @@ def carroll_lines(layout: str, agents: dict[str, dict]) -> list[str]:
     return lines + [""]
 
 
+def episode_lines(out: pathlib.Path, game: str, partner: str, seeds: list[int], names: list[str]) -> list[str]:
+    """
+    Where the human's return comes from: the evaluation episodes with ``partner``, pooled over seeds, as episode
+    length, the human's return per 100 steps and its correlation with the length, and human over task return.
+    """
+    rows = []
+    for name in names:
+        records = [out / game / f"seed{seed}" / name / f"eval_{partner}.json" for seed in seeds]
+        records = [json.loads(path.read_text()) for path in records if path.exists()]
+        if not records:
+            continue
+        length, human, task = (np.concatenate([r[key] for r in records]).astype(float) for key in ("length", "human", "task"))
+        fixed = np.ptp(length) == 0  # every episode hits the time limit: no correlation to show
+        corr = "—" if fixed or np.ptp(human) == 0 else f"{np.corrcoef(length, human)[0, 1]:.2f}"
+        rows.append(
+            f"| {name} | {len(length)} | {length.mean():.0f} | {100 * human.sum() / length.sum():.2f} | {corr} | "
+            f"{human.sum() / max(task.sum(), 1e-9):.2f} |"
+        )
+    if not rows:
+        return []
+    return [
+        f"## {game}: where the human's return comes from ({partner} partner, evaluation episodes)",
+        "",
+        "Episodes pooled over seeds. `human / task` compares like with like only where the task return counts the "
+        "human's own scoring too (KAZ kills, Tag tags).",
+        "",
+        "| agent | episodes | mean length | human return per 100 steps | corr(length, human return) | human / task |",
+        "|---|---|---|---|---|---|",
+        *rows,
+        "",
+    ]
+
+
 def diagnostic_lines(out: pathlib.Path, game: str, seeds: list[int], names: list[str]) -> list[str]:
     """
     What the RLHG runs logged about their human side: ``V_phi``'s explained variance at the end of

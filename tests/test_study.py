@@ -127,3 +127,21 @@ def test_headroom_on_kaz_reads_the_archer_rows():
     assert idle["task_mean"] == idle["human_mean"]  # an archer that never shoots kills nothing
     expert = diagnose_headroom.play("KAZ", "expert", "novice", episodes=2, seed=0)  # reshapes the flat obs to rows
     assert expert["task_mean"] > expert["human_mean"]
+
+
+def test_episode_table_pools_seeds_and_relates_length_to_the_human(tmp_path):
+    sys.path.insert(0, str(ROOT / "scripts"))
+    import study_report
+
+    for seed, lengths in ((0, [100, 300]), (1, [200, 400])):
+        folder = tmp_path / "KAZ" / f"seed{seed}" / "rlhg"
+        folder.mkdir(parents=True)
+        record = {"length": lengths, "human": [n * 0.03 for n in lengths], "task": [n * 0.06 for n in lengths]}
+        (folder / "eval_novice.json").write_text(json.dumps(record))
+    fixed = tmp_path / "KAZ" / "seed0" / "hre"
+    fixed.mkdir(parents=True)
+    (fixed / "eval_novice.json").write_text(json.dumps({"length": [400, 400], "human": [1, 3], "task": [2, 4]}))
+    lines = study_report.episode_lines(tmp_path, "KAZ", "novice", [0, 1], ["rlhg", "hre", "ppo_continued"])
+    assert "| rlhg | 4 | 250 | 3.00 | 1.00 | 0.50 |" in lines
+    assert "| hre | 2 | 400 | 0.50 | — | 0.67 |" in lines  # fixed-length episodes: no correlation
+    assert not any(line.startswith("| ppo_continued") for line in lines)  # no evaluation files, no row
