@@ -254,7 +254,14 @@ def iqm_with_ci(per_seed: np.ndarray, reps: int = 2000) -> tuple[float, list[flo
     from rliable import metrics
 
     scores = {"agent": per_seed.reshape(-1, 1)}  # (seeds, one task)
-    point, interval = rly.get_interval_estimates(scores, lambda x: np.array([metrics.aggregate_iqm(x)]), reps=reps)
+    # rliable's StratifiedBootstrap draws its resamples from numpy's global RNG (library.py, update_indices) and
+    # ignores random_state; seeding that RNG around the call makes a re-summary give the same CIs.
+    global_state = np.random.get_state()
+    np.random.seed(0)
+    try:
+        point, interval = rly.get_interval_estimates(scores, lambda x: np.array([metrics.aggregate_iqm(x)]), reps=reps)
+    finally:
+        np.random.set_state(global_state)
     return float(point["agent"][0]), [float(interval["agent"][0, 0]), float(interval["agent"][1, 0])]
 
 

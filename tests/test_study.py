@@ -145,3 +145,20 @@ def test_episode_table_pools_seeds_and_relates_length_to_the_human(tmp_path):
     assert "| rlhg | 4 | 250 | 3.00 | 1.00 | 0.50 |" in lines
     assert "| hre | 2 | 400 | 0.50 | — | 0.67 |" in lines  # fixed-length episodes: no correlation
     assert not any(line.startswith("| ppo_continued") for line in lines)  # no evaluation files, no row
+
+
+def test_iqm_ci_is_reproducible_and_leaves_the_global_rng_alone():
+    import numpy as np
+
+    sys.path.insert(0, str(ROOT / "scripts"))
+    import study
+
+    per_seed = np.array([18.96, 20.02, 20.24, 25.1, 20.72])
+    np.random.seed(5)
+    expected_next = np.random.rand()
+    np.random.seed(5)
+    first, second = study.iqm_with_ci(per_seed, reps=500), study.iqm_with_ci(per_seed, reps=500)
+    assert first == second  # the same runs summarised twice give the same CI
+    assert np.random.rand() == expected_next
+    iqm, (low, high) = first
+    assert low <= iqm <= high and iqm == np.mean(np.sort(per_seed)[1:4])  # 5 seeds: IQM = mean of the middle 3
