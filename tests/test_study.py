@@ -62,6 +62,14 @@ def test_study_runs_summarises_and_resumes(tmp_path):
     assert diagnosis["agents"]["rlhg"]["argmax_human"] == json.loads(study_eval)["human_mean"]
     assert (tmp_path / "Tag" / "seed0" / "rlhg" / "eval_novice.json").read_text() == study_eval
 
+    # The agent-only diagnostic plays the RLHG agent with the pretrained filler in the human's seat.
+    cmd = [sys.executable, str(ROOT / "scripts" / "diagnose_agent_only.py"), "--game", "Tag", "--seeds", "0"]
+    cmd += ["--episodes", "2", "--out", str(tmp_path), "--json", str(tmp_path / "agent_only.json")]
+    result = subprocess.run(cmd, capture_output=True, text=True, timeout=600, cwd=ROOT)
+    assert result.returncode == 0, result.stderr[-3000:]
+    (row,) = json.loads((tmp_path / "agent_only.json").read_text())["seeds"]
+    assert row["seed"] == 0 and row["agent_only_length"] == row["human_agent_length"] == 100  # Tag's time limit
+
 
 def _agent(seeds, task, human):
     return {
