@@ -40,7 +40,7 @@ def play(game: str, seed: int, episodes: int, out: pathlib.Path) -> dict[str, fl
         # the task gate flag, as the agent saw it in training (beta < 1)
         env_kwargs = resolve_partners({**train_partner, **extra, "task_gate": True}, pretrained_agent=pretrained)
         env = make_vec_env(study.GAMES[game]["env"], n_envs=4, seed=20_000 + seed, env_kwargs=env_kwargs)
-        returns = evaluate_human_gain(model, env, episodes, deterministic=study.GAMES[game].get("eval_deterministic", True))
+        returns = evaluate_human_gain(model, env, episodes, deterministic=study.evaluates_by_argmax(game))
         env.close()
         row[f"{label}_task"], row[f"{label}_length"] = float(returns.task.mean()), float(returns.length.mean())
     return row

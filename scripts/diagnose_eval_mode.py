@@ -34,7 +34,7 @@ def main() -> None:
     args = parser.parse_args()
     th.set_num_threads(1)
     partner = args.partner or study.GAMES[args.game]["headline"]
-    study_deterministic = study.GAMES[args.game].get("eval_deterministic", True)
+    study_deterministic = study.evaluates_by_argmax(args.game)
     rows = {}
     for name in study.AGENTS:
         for seed in args.seeds:
