@@ -34,9 +34,10 @@ from wrappers.atomic import atomic_open  # noqa: E402
 def play(game: str, seed: int, episodes: int, out: pathlib.Path, filler: str = "pretrained") -> dict[str, float]:
     """Task return, the human seat's return and the length of seed ``seed``'s RLHG agent in agent-only episodes
     (``filler`` in the human's seat: ``pretrained`` or a scripted level) and in human-agent episodes."""
-    model = RLHG.load(study.final_zip(study.Run(game, seed, "rlhg", "rlhg"), out), device="cpu")
-    pretrained = str(study.final_zip(study.Run(game, seed, "ppo_pretrained", "ppo"), out))
-    train_partner = study.GAMES[game]["train"]
+    rlhg = study.find_run(game, seed, "rlhg")
+    model = RLHG.load(study.final_zip(rlhg, out), device="cpu")
+    pretrained = str(study.final_zip(study.find_run(game, seed, "ppo_pretrained"), out))
+    train_partner = {key: value for key, value in rlhg.env_kwargs.items() if key != "filler"}  # as RLHG trained
     row: dict[str, float] = {"seed": seed}
     agent_only = {"filler": filler, "beta": 0.0}  # every episode agent-only
     for label, extra in (("agent_only", agent_only), ("human_agent", {})):

@@ -38,7 +38,7 @@ def main() -> None:
     rows = {}
     for name in study.AGENTS:
         for seed in args.seeds:
-            run = study.Run(args.game, seed, name, {"ppo_pretrained": "ppo", "ppo_continued": "ppo"}.get(name, name))
+            run = study.find_run(args.game, seed, name)
             study_path = run.folder(args.out) / f"eval_{partner}.json"  # the study's own evaluation
             if not study_path.exists():
                 continue

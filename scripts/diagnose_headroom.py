@@ -97,8 +97,8 @@ def main() -> None:
         rows.append(row)
         print(
             f"{args.game} {args.partner} human + {teammate:6s} teammate:"
-            f" task {row['task_mean']:6.2f} +- {row['task_std']:5.2f}",
-            f" human {row['human_mean']:6.2f} +- {row['human_std']:5.2f} ({args.episodes} episodes)",
+            f" task {row['task_mean']:6.2f} +- {row['task_std']:5.2f}"
+            f"  human {row['human_mean']:6.2f} +- {row['human_std']:5.2f} ({args.episodes} episodes)",
             flush=True,
         )
     if args.json is not None:

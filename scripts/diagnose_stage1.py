@@ -36,15 +36,15 @@ def main() -> None:
     th.set_num_threads(1)
 
     game = study.GAMES[args.game]
-    pretrained = study.final_zip(study.Run(args.game, args.seed, "ppo_pretrained", "ppo"), args.out)
+    pretrained = study.final_zip(study.find_run(args.game, args.seed, "ppo_pretrained"), args.out)
     if not pretrained.exists():
         raise FileNotFoundError(f"{pretrained} does not exist: run scripts/study.py --games {args.game} first")
-    # The study's RLHG setting: the training partner, beta 0.8, pi_0 fills the human's seat otherwise.
-    env_kwargs = resolve_partners({**game["train"], "filler": "pretrained", "beta": 0.8}, str(pretrained))
+    # The study's RLHG run: its partner and filler, and its beta (an env kwarg) and Stage I params.
+    rlhg = study.find_run(args.game, args.seed, "rlhg")
+    params = dict(rlhg.params)
+    env_kwargs = resolve_partners({**rlhg.env_kwargs, "beta": params.pop("beta")}, str(pretrained))
     env = make_vec_env(game["env"], n_envs=4, seed=args.seed, env_kwargs=env_kwargs)
-    model = RLHG.from_pretrained(
-        str(pretrained), env, seed=args.seed, human_learning_rate=1e-3, primitive_value_epochs=10, verbose=0
-    )
+    model = RLHG.from_pretrained(str(pretrained), env, seed=args.seed, verbose=0, **params)
     curve = []
     for chunk in range(1, args.chunks + 1):
         evs = []

@@ -140,6 +140,14 @@ def runs_for(game: str, seed: int, ablations: bool, diagnostics: bool = False) -
     return runs
 
 
+def find_run(game: str, seed: int, name: str) -> Run:
+    """The study's run ``name`` of ``game`` and ``seed`` (with its algorithm, params and env kwargs), for the diagnostics."""
+    for run in runs_for(game, seed, ablations=True, diagnostics=True):
+        if run.name == name:
+            return run
+    raise ValueError(f"the study has no run {name!r}; expected one of {[r.name for r in runs_for(game, seed, True, True)]}")
+
+
 def has_ablations(game: str, seed: int, ablations_on: str | None, ablation_seeds: list[int] | None) -> bool:
     """Whether ``seed`` of ``game`` gets the ablation runs (the ablation game; all seeds unless listed)."""
     return game == ablations_on and (ablation_seeds is None or seed in ablation_seeds)

@@ -170,3 +170,16 @@ def test_iqm_ci_is_reproducible_and_leaves_the_global_rng_alone():
     assert np.random.rand() == expected_next
     iqm, (low, high) = first
     assert low <= iqm <= high and iqm == np.mean(np.sort(per_seed)[1:4])  # 5 seeds: IQM = mean of the middle 3
+
+
+def test_find_run_returns_the_studys_own_run_and_names_the_choices():
+    import pytest
+
+    sys.path.insert(0, str(ROOT / "scripts"))
+    import study
+
+    rlhg = study.find_run("KAZ", 3, "rlhg")
+    assert (rlhg.algo, rlhg.seed, rlhg.params["beta"], rlhg.env_kwargs["filler"]) == ("rlhg", 3, 0.8, "pretrained")
+    assert study.find_run("Tag", 0, "ppo_continued").algo == "ppo"
+    with pytest.raises(ValueError, match="no run 'rlhg_gamma'.*rlhg_warm"):
+        study.find_run("Tag", 0, "rlhg_gamma")
