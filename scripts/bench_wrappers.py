@@ -41,15 +41,15 @@ def _kaz(**kwargs: Any):
 
 
 def _spread(**kwargs: Any):
-    from mpe2 import simple_spread_v3
+    from mpe2 import simple_spread_v4
 
-    return simple_spread_v3.parallel_env(N=3, max_cycles=25, continuous_actions=False, **kwargs)
+    return simple_spread_v4.parallel_env(N=3, max_cycles=25, continuous_actions=False, **kwargs)
 
 
 def _tag(**kwargs: Any):
-    from mpe2 import simple_tag_v3
+    from mpe2 import simple_tag_v4
 
-    return simple_tag_v3.parallel_env(continuous_actions=False, **kwargs)
+    return simple_tag_v4.parallel_env(continuous_actions=False, **kwargs)
 
 
 def _embedded(game: str) -> Callable[..., Any]:

@@ -280,9 +280,9 @@ def test_attribute_access():
     assert venv.get_images() == [None] * 4  # render_mode is None
 
     # Through PettingZoo/SuperSuit wrappers (aec_to_parallel keeps its env in `aec_env`).
-    from mpe2 import simple_tag_v3
+    from mpe2 import simple_tag_v4
 
-    tag = make_vec_env(simple_tag_v3.parallel_env, 1, env_kwargs={"max_cycles": 7, "continuous_actions": False})
+    tag = make_vec_env(simple_tag_v4.parallel_env, 1, env_kwargs={"max_cycles": 7, "continuous_actions": False})
     assert tag.get_attr("max_cycles") == [7] * tag.num_envs
     tag.set_attr("max_cycles", 5)
     tag.reset()
@@ -479,16 +479,16 @@ def test_slots_match_the_parallel_env(episode_len, end, leave, actions):
 
 
 def test_real_games():
-    from mpe2 import simple_spread_v3, simple_tag_v3
+    from mpe2 import simple_spread_v4, simple_tag_v4
     from pettingzoo.butterfly import knights_archers_zombies_v11
 
     spread = make_vec_env(
-        simple_spread_v3.parallel_env, 2, seed=0, env_kwargs={"N": 3, "max_cycles": 25, "continuous_actions": False}
+        simple_spread_v4.parallel_env, 2, seed=0, env_kwargs={"N": 3, "max_cycles": 25, "continuous_actions": False}
     )
     assert spread.num_envs == 6 and spread.observation_space.shape == (18,)
 
     # simple_tag's predators and prey see different sizes: padded automatically.
-    tag = make_vec_env(simple_tag_v3.parallel_env, 2, seed=0, env_kwargs={"max_cycles": 25, "continuous_actions": False})
+    tag = make_vec_env(simple_tag_v4.parallel_env, 2, seed=0, env_kwargs={"max_cycles": 25, "continuous_actions": False})
     assert tag.num_envs == 8 and tag.observation_space.shape == (16,)
 
     # KAZ: agents die, so black death; the episode is truncated at max_cycles unless everyone dies first.

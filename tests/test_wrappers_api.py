@@ -129,10 +129,10 @@ def test_render_rgb_array(env_id: str) -> None:
 
 
 def test_embed_a_built_pettingzoo_env() -> None:
-    from mpe2 import simple_tag_v3
+    from mpe2 import simple_tag_v4
     from pettingzoo.butterfly import knights_archers_zombies_v11
 
-    env = embed_partner(simple_tag_v3.parallel_env(num_adversaries=3, num_obstacles=2, max_cycles=20), "expert")
+    env = embed_partner(simple_tag_v4.parallel_env(num_adversaries=3, num_obstacles=2, max_cycles=20), "expert")
     assert env.possible_agents == ["adversary_1", "adversary_2"] and env.max_cycles == 20
     assert env.observation_space("adversary_1").shape == (16,)
     parallel_api_test(env, num_cycles=30)
@@ -141,6 +141,6 @@ def test_embed_a_built_pettingzoo_env() -> None:
     assert env.game.env is kaz and env.partner.max_zombies == 5
     assert env.possible_agents == ["archer_1", "knight_0"]
     with pytest.raises(ValueError, match="continuous_actions=False"):
-        embed_partner(simple_tag_v3.parallel_env(continuous_actions=True))
+        embed_partner(simple_tag_v4.parallel_env(continuous_actions=True))
     with pytest.raises(ValueError, match="obs_method='vector'"):
         embed_partner(knights_archers_zombies_v11.parallel_env(obs_method="vector-masked"))

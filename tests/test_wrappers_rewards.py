@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from mpe2 import simple_spread_v3, simple_tag_v3
+from mpe2 import simple_spread_v4, simple_tag_v4
 from pettingzoo.butterfly import knights_archers_zombies_v11
 
 from wrappers import KAZArcherPartner, Skill, embed_partner
@@ -79,7 +79,7 @@ def test_tag_human_tags_match_benchmark_data(seed: int) -> None:
     env = embed_partner("tag", "expert", max_cycles=100, prey_max_speed=0.7)
     rng = np.random.default_rng(seed)
     joint, infos, rewards = record_episode(env, seed, lambda a, o: int(rng.integers(5)))
-    raw = simple_tag_v3.parallel_env(
+    raw = simple_tag_v4.parallel_env(
         num_adversaries=2, num_good=1, num_obstacles=1, max_cycles=100, continuous_actions=False, benchmark_data=True
     )
     raw.unwrapped.world.agents[-1].max_speed = 0.7
@@ -101,7 +101,7 @@ def test_spread_closeness_and_task_match_raw_game(N: int) -> None:
     env = embed_partner("spread", "novice", N=N, max_cycles=25, preferred_landmark=1, radius=0.5)
     rng = np.random.default_rng(N)
     joint, infos, rewards = record_episode(env, 7, lambda a, o: int(rng.integers(5)))
-    raw = simple_spread_v3.parallel_env(N=N, max_cycles=25, continuous_actions=False)
+    raw = simple_spread_v4.parallel_env(N=N, max_cycles=25, continuous_actions=False)
     raw.reset(seed=7)
     closeness = []
     for t, actions in enumerate(joint):

@@ -5,13 +5,13 @@ Games (all real PettingZoo / mpe2 games, nothing re-implemented):
 
 - ``kaz``: ``knights_archers_zombies_v11`` (vector obs), default 2 archers, human ``archer_0``.
   Human goal: zombies killed by the human's arrows; task: zombies killed by the team.
-- ``tag``: ``mpe2.simple_tag_v3`` (discrete), 2 predators, 1 scripted fleeing prey, 1 obstacle,
+- ``tag``: ``mpe2.simple_tag_v4`` (discrete), 2 predators, 1 scripted fleeing prey, 1 obstacle,
   human ``adversary_0``. Human goal: prey the human touches this step; task: prey touched by any
   predator this step (contact steps, the unit simple_tag rewards). Defaults ``prey_max_speed=0.7``,
   ``max_cycles=100`` were chosen for a dense human signal: measured over 50 episodes (seeds 0-49)
   with an idle AI predator, an expert human tags 14.9 +- 4.1 steps per episode (every episode has
   tags), a novice 3.7 +- 2.3 (92 % of episodes); at simple_tag's own prey speed 1.3: 7.2 and 1.9.
-- ``spread``: ``mpe2.simple_spread_v3``, human ``agent_0``. Human goal: ``max(0, 1 - d / radius)``
+- ``spread``: ``mpe2.simple_spread_v4``, human ``agent_0``. Human goal: ``max(0, 1 - d / radius)``
   with ``d`` the human's distance to its preferred landmark; task: PettingZoo's own reward of
   each AI seat.
 """
@@ -186,7 +186,7 @@ class KAZGame(Game):
 
 
 class TagGame(Game):
-    """simple_tag v3 with discrete actions and a scripted prey.
+    """simple_tag v4 with discrete actions and a scripted prey.
 
     The prey flees: it moves away from the predators (inverse-square weighted), is pushed back
     towards the centre near the arena border (|x| or |y| > ``prey_border``), and with probability
@@ -201,7 +201,7 @@ class TagGame(Game):
     :param prey_max_speed: prey top speed (simple_tag's default 1.3 makes tags very rare)
     :param prey_noise: probability that the prey takes a random action
     :param prey_border: beyond this |coordinate| the prey steers back towards the centre
-    :param env: an already built ``simple_tag_v3.parallel_env`` with these settings (its prey speed is set)
+    :param env: an already built ``simple_tag_v4.parallel_env`` with these settings (its prey speed is set)
     :param render_mode: the game's render mode
     """
 
@@ -232,10 +232,15 @@ class TagGame(Game):
                 agent.max_speed = prey_max_speed  # reset_world does not touch it (without curriculum)
 
     def make_env(self) -> ParallelEnv:
-        from mpe2 import simple_tag_v3
+        from mpe2 import simple_tag_v4
 
-        return simple_tag_v3.parallel_env(
-            continuous_actions=False, max_cycles=self.max_cycles, render_mode=self.render_mode, **self.settings
+        # terminate_on_success=False: the time limit stays a truncation (bootstrapped), as in v3
+        return simple_tag_v4.parallel_env(
+            continuous_actions=False,
+            max_cycles=self.max_cycles,
+            render_mode=self.render_mode,
+            terminate_on_success=False,
+            **self.settings,
         )
 
     @property
@@ -288,14 +293,14 @@ class TagGame(Game):
 
 
 class SpreadGame(Game):
-    """simple_spread v3 (discrete); the human prefers one landmark.
+    """simple_spread v4 (discrete); the human prefers one landmark.
 
     :param N: number of agents (= landmarks)
     :param local_ratio: simple_spread's weight of the local (collision) reward
     :param max_cycles: episode length
     :param preferred_landmark: index of the human's landmark
     :param radius: the human reward is ``max(0, 1 - d / radius)`` (1 on the landmark, 0 beyond radius)
-    :param env: an already built ``simple_spread_v3.parallel_env`` with these settings
+    :param env: an already built ``simple_spread_v4.parallel_env`` with these settings
     :param render_mode: the game's render mode
     """
 
@@ -323,14 +328,15 @@ class SpreadGame(Game):
         super().__init__(max_cycles, env, render_mode)
 
     def make_env(self) -> ParallelEnv:
-        from mpe2 import simple_spread_v3
+        from mpe2 import simple_spread_v4
 
-        return simple_spread_v3.parallel_env(
+        return simple_spread_v4.parallel_env(
             N=self.N,
             local_ratio=self.local_ratio,
             max_cycles=self.max_cycles,
             continuous_actions=False,
             render_mode=self.render_mode,
+            terminate_on_success=False,  # the time limit stays a truncation, as in v3
         )
 
     def distance(self, seat: str) -> float:
@@ -352,7 +358,7 @@ class SpreadGame(Game):
 
 GAMES: dict[str, type[Game]] = {"kaz": KAZGame, "tag": TagGame, "spread": SpreadGame}
 # PettingZoo metadata names, so a game can also be named by its environment
-_ALIASES = {"knights_archers_zombies_v11": "kaz", "simple_tag_v3": "tag", "simple_spread_v3": "spread"}
+_ALIASES = {"knights_archers_zombies_v11": "kaz", "simple_tag_v4": "tag", "simple_spread_v4": "spread"}
 
 
 def make_game(name: str, **kwargs: Any) -> Game:
@@ -393,7 +399,7 @@ def game_from_env(env: ParallelEnv, **kwargs: Any) -> Game:
     The game is identified by ``env.metadata["name"]``; its settings are read from the raw env's
     constructor kwargs (PettingZoo envs keep them for pickling, ``EzPickle._ezpickle_kwargs``).
 
-    :param env: e.g. ``simple_tag_v3.parallel_env(continuous_actions=False)``
+    :param env: e.g. ``simple_tag_v4.parallel_env(continuous_actions=False)``
     :param kwargs: further Game settings (e.g. ``prey_max_speed``, ``preferred_landmark``)
     :return: the game, using ``env`` itself
     """

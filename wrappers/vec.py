@@ -42,7 +42,7 @@ def make_vec_env(
     out of pickling and gives each copy its own unseeded RNG).
 
     :param parallel_env_fn: function that returns a new PettingZoo ParallelEnv (e.g.
-        ``mpe2.simple_spread_v3.parallel_env``); with the partner embedding, its agents are the AI seats
+        ``mpe2.simple_spread_v4.parallel_env``); with the partner embedding, its agents are the AI seats
     :param n_envs: number of copies of the game
     :param seed: seed for the first reset (copy ``c`` gets ``seed + c * n_agents``); None for random
     :param env_kwargs: keyword arguments for ``parallel_env_fn``
