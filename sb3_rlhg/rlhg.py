@@ -1,7 +1,6 @@
 """RLHG: PPO with a human-centred advantage (Gao et al., ICLR 2024). The equations live in ``sb3_rlhg.gain``."""
 
 import os
-import pathlib
 from collections import deque
 from collections.abc import Sequence
 from typing import Any, ClassVar, TypeVar
@@ -18,7 +17,7 @@ from stable_baselines3.common.utils import explained_variance, obs_as_tensor, sa
 from stable_baselines3.common.vec_env import VecEnv
 from torch.nn import functional as F
 
-from sb3_rlhg import gain
+from sb3_rlhg import gain, safe_load
 from sb3_rlhg.buffers import RLHGRolloutBuffer
 from sb3_rlhg.human_value import HumanValueModule
 
@@ -247,7 +246,11 @@ class RLHG(PPO):
 
     @classmethod
     def from_pretrained(
-        cls: type[SelfRLHG], pretrained: "PPO | str | os.PathLike[str]", env: GymEnv, **kwargs: Any
+        cls: type[SelfRLHG],
+        pretrained: "PPO | str | os.PathLike[str]",
+        env: GymEnv,
+        allow_pickle: bool = False,
+        **kwargs: Any,
     ) -> SelfRLHG:
         """
         Start RLHG from a self-centred agent ``pi_0``: its actor-critic is copied exactly.
@@ -257,26 +260,55 @@ class RLHG(PPO):
         flag), the input layers are widened with zero weights, so the new policy computes exactly
         what ``pi_0`` did. ``learn`` runs Stage I first (``primitive_value_timesteps``).
 
+        A zip is read without unpickling anything (:mod:`sb3_rlhg.safe_load`): hyperparameters that
+        exist only as a pickle (a custom schedule, ``policy_kwargs`` with classes) must then be passed.
+        An RLHG or HRE zip works too: its actor-critic is taken, its human value module is not.
+
         :param pretrained: a PPO model, or the path of its zip
         :param env: the environment to train on (with the human partner)
+        :param allow_pickle: load a zip with SB3's ``PPO.load``, which unpickles its data: only for files you trust
         :param kwargs: RLHG and PPO hyperparameters
         """
         if isinstance(pretrained, (str, os.PathLike)):
-            path = pathlib.Path(pretrained)
-            if not path.exists() and not path.with_suffix(".zip").exists():
-                raise FileNotFoundError(f"pretrained agent {str(path)!r} does not exist (expected a PPO model zip)")
-            pretrained = PPO.load(path, device="cpu")
+            if allow_pickle:
+                pretrained = PPO.load(pretrained, device="cpu")
+            else:
+                return cls._from_pretrained_zip(safe_load.read_model_zip(pretrained), env, kwargs)
         if not isinstance(pretrained, PPO):
             raise TypeError(f"pretrained must be a PPO model or the path of its zip, got {type(pretrained).__name__}")
         defaults = {name: getattr(pretrained, name) for name in _PPO_HYPERPARAMETERS}
         model = cls(pretrained.policy_class, env, **{**defaults, **kwargs})
-        _check_pretrained_spaces(pretrained, model)
-        widened = _widen_input_layers(
-            pretrained.policy.state_dict(), model.policy.state_dict(), pretrained.observation_space, model.observation_space
-        )
-        model.policy.load_state_dict(widened)
-        model.from_pretrained_agent = True
+        _check_pretrained_spaces(pretrained.observation_space, pretrained.action_space, model)
+        model._copy_pretrained_policy(pretrained.policy.state_dict(), pretrained.observation_space)
         return model
+
+    @classmethod
+    def _from_pretrained_zip(cls: type[SelfRLHG], model_zip: safe_load.ModelZip, env: GymEnv, kwargs: dict) -> SelfRLHG:
+        defaults: dict[str, Any] = {}
+        for name in _PPO_HYPERPARAMETERS:
+            if name == "policy_kwargs":
+                defaults[name] = safe_load.policy_kwargs_of(model_zip, kwargs.get("policy_kwargs"))
+            elif name in model_zip.data:
+                defaults[name] = model_zip.data[name]
+            elif name in model_zip.pickled and name not in kwargs:
+                value = model_zip.constant(name)
+                if value is None:
+                    raise ValueError(
+                        f"{model_zip.path}: {name} is stored as a pickled schedule that cannot be read safely; "
+                        f"pass {name}=... (or allow_pickle=True for a file you trust)"
+                    )
+                defaults[name] = value
+        policy_class = kwargs.pop("policy", None) or model_zip.policy_class() or ActorCriticPolicy
+        model = cls(policy_class, env, **{**defaults, **kwargs})
+        observation_space = model_zip.space("observation_space")
+        _check_pretrained_spaces(observation_space, model_zip.space("action_space"), model, bounds_known=False)
+        model._copy_pretrained_policy(model_zip.params["policy"], observation_space, source=model_zip.path)
+        return model
+
+    def _copy_pretrained_policy(self, state: dict[str, th.Tensor], observation_space: spaces.Space, source: str = "") -> None:
+        widened = _widen_input_layers(state, self.policy.state_dict(), observation_space, self.observation_space, source)
+        self.policy.load_state_dict(widened)
+        self.from_pretrained_agent = True
 
     # ------------------------------------------------------------------ rollouts
 
@@ -741,23 +773,29 @@ class HRE(RLHG):
         return super().learn(total_timesteps, callback, log_interval, tb_log_name, reset_num_timesteps, progress_bar)
 
 
-def _check_pretrained_spaces(pretrained: PPO, model: RLHG) -> None:
-    if pretrained.action_space != model.action_space:
-        raise ValueError(
-            f"the pretrained agent's action space {pretrained.action_space} does not match the env's {model.action_space}"
-        )
-    old, new = pretrained.observation_space, model.observation_space
-    if old == new:
-        return
-    widenable = (
-        isinstance(old, spaces.Box)
-        and isinstance(new, spaces.Box)
-        and len(old.shape) == 1
-        and len(new.shape) == 1
-        and new.shape[0] > old.shape[0]
-        and np.array_equal(new.low[: old.shape[0]], old.low)
-        and np.array_equal(new.high[: old.shape[0]], old.high)
-    )
+def _check_pretrained_spaces(
+    observation_space: spaces.Space, action_space: spaces.Space, model: RLHG, bounds_known: bool = True
+) -> None:
+    """The pretrained agent's spaces must be the env's, but for extra trailing observation inputs (the task gate).
+    ``bounds_known=False``: Box bounds were not read (a zip read safely), so only shapes and dtypes are compared."""
+    if action_space != model.action_space:
+        raise ValueError(f"the pretrained agent's action space {action_space} does not match the env's {model.action_space}")
+    old, new = observation_space, model.observation_space
+    if not (isinstance(old, spaces.Box) and isinstance(new, spaces.Box)):
+        if old == new:
+            return
+        widenable = False
+    else:
+
+        def bounds_agree(width: int) -> bool:  # the first `width` entries of the flattened bounds
+            return not bounds_known or (
+                np.array_equal(new.low.ravel()[:width], old.low.ravel())
+                and np.array_equal(new.high.ravel()[:width], old.high.ravel())
+            )
+
+        if old.shape == new.shape and bounds_agree(old.low.size):
+            return
+        widenable = len(old.shape) == 1 and len(new.shape) == 1 and new.shape[0] > old.shape[0] and bounds_agree(old.shape[0])
     if not widenable:
         raise ValueError(
             f"the pretrained agent's observation space {old} does not match the env's {new}; "
@@ -766,7 +804,11 @@ def _check_pretrained_spaces(pretrained: PPO, model: RLHG) -> None:
 
 
 def _widen_input_layers(
-    old_state: dict[str, th.Tensor], new_state: dict[str, th.Tensor], old_space: spaces.Space, new_space: spaces.Space
+    old_state: dict[str, th.Tensor],
+    new_state: dict[str, th.Tensor],
+    old_space: spaces.Space,
+    new_space: spaces.Space,
+    source: str = "",
 ) -> dict[str, th.Tensor]:
     """
     Copy ``old_state`` into tensors shaped like ``new_state``. Input layers (weights that read the
@@ -774,6 +816,9 @@ def _widen_input_layers(
     """
     old_dim, new_dim = int(np.prod(old_space.shape)), int(np.prod(new_space.shape))  # type: ignore[arg-type]
     result = {}
+    missing = sorted(set(new_state) - set(old_state))
+    if missing:
+        raise ValueError(f"the pretrained policy{' in ' + source if source else ''} has no {missing}: another architecture?")
     for name, new_tensor in new_state.items():
         old_tensor = old_state[name]
         if old_tensor.shape == new_tensor.shape:
@@ -784,6 +829,7 @@ def _widen_input_layers(
             result[name] = widened
         else:
             raise ValueError(
-                f"cannot copy the pretrained parameter {name!r}: shape {tuple(old_tensor.shape)} vs {tuple(new_tensor.shape)}"
+                f"cannot copy the pretrained parameter {name!r}{' of ' + source if source else ''}: "
+                f"shape {tuple(old_tensor.shape)} vs {tuple(new_tensor.shape)} (pass its policy_kwargs / policy class?)"
             )
     return result

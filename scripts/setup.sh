@@ -1,15 +1,25 @@
 #!/usr/bin/env bash
-# Create .venv and install sb3-rlhg with its dev tools. Idempotent: a second run is fast.
-# torch is installed first, pinned to the CPU build (constraints/cpu.txt), so that
-# stable-baselines3's bare `torch` requirement resolves against it instead of a CUDA build.
+# Create .venv and install sb3-rlhg with its dev tools, at the tested versions of constraints/lock.txt
+# (made by scripts/lock.sh). Idempotent: a second run is fast.
+# torch is installed first, from the lock's CPU build, so that stable-baselines3's bare `torch`
+# requirement resolves against it instead of pulling a multi-GB CUDA build.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PYTHON="${PYTHON:-python3}"
-if [ ! -x .venv/bin/python ]; then
-  "$PYTHON" -m venv .venv
-fi
-.venv/bin/python -m pip install --quiet --upgrade pip
-.venv/bin/python -m pip install --quiet -c constraints/cpu.txt torch
-.venv/bin/python -m pip install --quiet -c constraints/cpu.txt -e ".[dev]"
-# Overcooked (wrappers.overcooked) uses only overcooked-ai's MDP and data: its declared deps (gym, pygame, ipython) clash
-.venv/bin/python -m pip install --quiet --no-deps overcooked-ai==1.1.0
+LOCK="${LOCK:-constraints/lock.txt}"
+PIP=(.venv/bin/python -m pip install --quiet --disable-pip-version-check)
+step() { echo "[setup $(date +%H:%M:%S)] $*"; }
+
+step "1/5 virtual environment .venv ($("$PYTHON" --version))"
+[ -x .venv/bin/python ] || "$PYTHON" -m venv .venv
+step "2/5 pip and setuptools at the locked versions ($LOCK)"
+"${PIP[@]}" -c "$LOCK" pip setuptools
+step "3/5 PyTorch, CPU build ($(grep '^torch==' "$LOCK"))"
+"${PIP[@]}" -c "$LOCK" torch
+step "4/5 sb3-rlhg with its dev extra (SB3, PettingZoo, SuperSuit, mpe2, rl-zoo3, ...), about a minute"
+# no build isolation: the package is built with the locked setuptools, not the newest
+"${PIP[@]}" -c "$LOCK" --no-build-isolation -e ".[dev]"
+step "5/5 overcooked-ai, without its declared deps"
+# wrappers.overcooked uses only overcooked-ai's MDP and data: its declared deps (gym, pygame, ipython) clash
+"${PIP[@]}" -c "$LOCK" --no-deps overcooked-ai
+step "done: $(.venv/bin/python -m pip freeze --exclude-editable | wc -l) packages in .venv"

@@ -191,3 +191,53 @@ def test_missing_ai_action() -> None:
     env.reset(seed=0)
     with pytest.raises(KeyError, match=r"agent_2"):
         env.step({"agent_1": 0})
+
+
+def _put_on_target(game: str, env) -> None:
+    """Make the next step a success: the human touches the prey (Tag), or every landmark is covered
+    with the human on its own (Spread), which is what mpe2 v4's terminate_on_success tests."""
+    embedded = env.unwrapped.embedded
+    world = embedded.game.env.unwrapped.world
+    human = next(a for a in world.agents if a.name == embedded.human_seat)
+    if game == "tag":
+        placements = {human: next(a for a in world.agents if not a.adversary).state.p_pos}
+    else:
+        preferred = embedded.game.preferred_landmark
+        others = [lm for i, lm in enumerate(world.landmarks) if i != preferred]
+        rest = [a for a in world.agents if a is not human]
+        placements = {
+            human: world.landmarks[preferred].state.p_pos,
+            **{a: lm.state.p_pos for a, lm in zip(rest, others, strict=True)},
+        }
+    for agent, target in placements.items():
+        agent.state.p_pos = target + 0.01  # touching, not coincident (mpe2's contact force divides by the distance)
+        agent.state.p_vel = np.zeros_like(agent.state.p_vel)
+
+
+@pytest.mark.parametrize("game", ["tag", "spread"])
+def test_time_limit_is_a_truncation_even_on_a_success(game: str) -> None:
+    """mpe2 v4 reports success on the final cycle as termination when terminate_on_success is on:
+    ours keeps it off, so the last step of every episode is a truncation (bootstrapped by SB3)."""
+    import wrappers  # noqa: F401  (registers the ids)
+
+    max_cycles = 4
+    env = gym.make(f"rlhg/{game.capitalize()}-v0", partner="novice", max_cycles=max_cycles)
+    env.reset(seed=0)
+    for step in range(1, max_cycles + 1):
+        if step == max_cycles:
+            _put_on_target(game, env)
+        _, _, terminated, truncated, info = env.step(0)
+        assert (terminated, truncated) == (False, step == max_cycles), step
+    assert np.asarray(info["human_reward"]).sum() > 0  # the last step was a success for the human
+
+    # and through the SB3 vec env: done, with TimeLimit.truncated, so PPO bootstraps it
+    from stable_baselines3.common.env_util import make_vec_env
+
+    vec = make_vec_env(f"rlhg/{game.capitalize()}-v0", n_envs=1, seed=0, env_kwargs={"partner": "novice", "max_cycles": 3})
+    vec.reset()
+    for step in range(1, 4):
+        if step == 3:
+            _put_on_target(game, vec.envs[0])
+        _, _, dones, infos = vec.step(np.array([0]))
+    assert dones[0] and infos[0]["TimeLimit.truncated"] is True
+    assert "terminal_observation" in infos[0]

@@ -12,8 +12,6 @@ uniformly random action instead of the intended one) and speed (probability of i
 
 from __future__ import annotations
 
-import json
-import zipfile
 from collections import deque
 from dataclasses import dataclass
 from typing import Any, Protocol, runtime_checkable
@@ -335,48 +333,25 @@ class PolicyPartner:
     ) -> PolicyPartner:
         """Load the policy of a saved SB3 model zip without unpickling anything.
 
-        SB3 zips hold the weights in ``policy.pth`` (read with ``torch.load(weights_only=True)``) and
-        the hyperparameters in the ``data`` JSON, where non-JSON objects (spaces, schedules, the
-        policy class, ``policy_kwargs`` with e.g. ``activation_fn``) are cloudpickled. Unpickling
-        can run arbitrary code, so every pickled entry is replaced through SB3's
-        ``custom_objects`` (``cloudpickle.loads`` is never called): the spaces are rebuilt from their
-        readable ``_shape``/``n`` fields (Box bounds become +-inf, which MLP policies ignore), and a
-        freshly built policy loads the state dict. What only exists as a pickle cannot be recovered
-        and must be passed: the policy class if it is not ``ActorCriticPolicy`` (e.g.
-        ``MultiInputPolicy`` or a custom class) and ``policy_kwargs`` when they hold classes or
-        functions (``activation_fn``, ``features_extractor_class``, ...); plain ones such as
-        ``net_arch`` are read from the JSON.
+        The weights are read with ``torch.load(weights_only=True)`` and every pickled entry of the zip's
+        ``data`` is left unread; the spaces, the policy class and plain ``policy_kwargs`` are rebuilt from
+        their readable fields (:mod:`sb3_rlhg.safe_load`). What exists only as a pickle must be passed:
+        a custom policy class, ``policy_kwargs`` holding classes or functions (``activation_fn``, ...).
 
         :param path: path of the ``.zip`` written by ``model.save``
-        :param policy_class: the SB3 policy class (default ``ActorCriticPolicy``)
+        :param policy_class: the SB3 policy class (default: the one the zip names, else ``ActorCriticPolicy``)
         :param policy_kwargs: the policy's constructor kwargs; required if the zip pickled them
         :param deterministic: use the most likely action
         :param gate: value appended to the flattened observation (``None``: append nothing)
         :return: the partner
         """
         import torch as th
-        from stable_baselines3.common.policies import ActorCriticPolicy
-        from stable_baselines3.common.save_util import load_from_zip_file
+
+        # the one safe SB3 zip reader, shared with RLHG.from_pretrained
+        from sb3_rlhg.safe_load import load_policy
 
         th.set_num_threads(1)
-        with zipfile.ZipFile(path) as archive:
-            raw = json.loads(archive.read("data"))
-        pickled = {key: None for key, item in raw.items() if isinstance(item, dict) and ":serialized:" in item}
-        _, params, _ = load_from_zip_file(path, custom_objects=pickled, device="cpu")
-        observation_space = _space_from_json(raw.get("observation_space"), "observation_space", path)
-        action_space = _space_from_json(raw.get("action_space"), "action_space", path)
-        kwargs = raw.get("policy_kwargs", {})
-        if "policy_kwargs" in pickled:
-            if policy_kwargs is None:
-                raise ValueError(
-                    f"{path}: policy_kwargs are stored pickled (e.g. an activation_fn); pass them explicitly, "
-                    "e.g. PolicyPartner.load(path, policy_kwargs=dict(net_arch=[64, 64], activation_fn=torch.nn.Tanh))"
-                )
-            kwargs = {}
-        kwargs = {**kwargs, **(policy_kwargs or {})}
-        policy_class = policy_class or ActorCriticPolicy
-        policy = policy_class(observation_space, action_space, lr_schedule=lambda _: 0.0, **kwargs)
-        policy.load_state_dict(params["policy"])
+        policy = load_policy(path, policy_class, policy_kwargs)
         return cls(policy, deterministic=deterministic, gate=gate)
 
     def reset(self, seed: int | None = None) -> None:
@@ -415,15 +390,3 @@ class PolicyPartner:
 
     def __repr__(self) -> str:
         return f"PolicyPartner({self.name}, deterministic={self.deterministic}, gate={self.gate})"
-
-
-def _space_from_json(item: Any, key: str, path: str) -> spaces.Space:
-    """Rebuild a Box or Discrete space from the readable fields SB3 writes next to the pickle."""
-    if not isinstance(item, dict) or ":type:" not in item:
-        raise ValueError(f"{path}: no readable {key} in the model's data")
-    kind = item[":type:"]
-    if "Discrete" in kind:
-        return spaces.Discrete(int(item["n"]), start=int(item.get("start", 0)))
-    if "Box" in kind:
-        return spaces.Box(-np.inf, np.inf, shape=tuple(item["_shape"]), dtype=np.dtype(item.get("dtype", "float32")))
-    raise ValueError(f"{path}: {key} of type {kind} is not supported: expected a Box or Discrete space")

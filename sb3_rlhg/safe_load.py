@@ -1,0 +1,150 @@
+"""
+Read SB3 model zips without unpickling anything.
+
+An SB3 zip holds the weights in ``*.pth`` files (read with ``torch.load(weights_only=True)``) and the
+hyperparameters in the ``data`` JSON, where objects JSON cannot hold (spaces, schedules, the policy
+class, ``policy_kwargs`` with e.g. ``activation_fn``) are cloudpickled. Unpickling a file from
+elsewhere can run arbitrary code, so here every pickled entry is replaced through SB3's
+``custom_objects`` (``cloudpickle.loads`` is never called) and rebuilt from the readable fields SB3
+writes beside the pickle: spaces from ``_shape``/``n``/``dtype``, constant schedules from their
+``ConstantSchedule(val=...)`` text, the policy class from its name. What exists only as a pickle
+(a custom schedule or policy class, ``policy_kwargs`` with classes or functions) must be passed.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import zipfile
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import torch as th
+from gymnasium import spaces
+from stable_baselines3.common.policies import ActorCriticCnnPolicy, ActorCriticPolicy, MultiInputActorCriticPolicy
+from stable_baselines3.common.save_util import load_from_zip_file
+
+#: Policy classes a zip's ``policy_class`` may name (read from the readable text of its pickle).
+KNOWN_POLICY_CLASSES: dict[str, type[ActorCriticPolicy]] = {
+    cls.__name__: cls for cls in (ActorCriticPolicy, ActorCriticCnnPolicy, MultiInputActorCriticPolicy)
+}
+
+
+@dataclass
+class ModelZip:
+    """What :func:`read_model_zip` found in a zip.
+
+    :param path: the zip
+    :param data: the ``data`` entries that are plain JSON (pickled ones are left out)
+    :param pickled: the readable fields of each pickled entry, by key
+    :param params: the state dicts (``policy``, ``policy.optimizer``, ``human_value``, ...)
+    """
+
+    path: str
+    data: dict[str, Any]
+    pickled: dict[str, dict[str, Any]]
+    params: dict[str, dict[str, Any]]
+
+    def space(self, key: str) -> spaces.Space:
+        """The observation or action space, rebuilt from its readable fields (Box bounds become +-inf)."""
+        item = self.pickled.get(key)
+        if item is None or ":type:" not in item:
+            raise ValueError(f"{self.path}: no readable {key} in the model's data")
+        kind = item[":type:"]
+        if "Discrete" in kind and "Multi" not in kind:
+            return spaces.Discrete(int(item["n"]), start=int(item.get("start", 0)))
+        if "Box" in kind:
+            shape = tuple(json.loads(item["_shape"]) if isinstance(item["_shape"], str) else item["_shape"])
+            return spaces.Box(-np.inf, np.inf, shape=shape, dtype=np.dtype(item.get("dtype", "float32")))
+        raise ValueError(f"{self.path}: {key} of type {kind} cannot be read safely: expected a Box or Discrete space")
+
+    def constant(self, key: str) -> float | None:
+        """A hyperparameter that is a number or a constant schedule; ``None`` if it is neither (or absent)."""
+        if key in self.data:
+            value = self.data[key]
+            return None if value is None else float(value)
+        item = self.pickled.get(key, {})
+        match = re.fullmatch(r"ConstantSchedule\(val=([-+0-9.eE]+|inf|nan)\)", str(item.get("value_schedule", "")))
+        return float(match.group(1)) if match else None
+
+    def policy_class(self) -> type[ActorCriticPolicy] | None:
+        """The policy class, if the zip names one of :data:`KNOWN_POLICY_CLASSES`."""
+        match = re.search(r"<function (\w+)\.__init__", str(self.pickled.get("policy_class", {}).get("__init__", "")))
+        return KNOWN_POLICY_CLASSES.get(match.group(1)) if match else None
+
+
+def read_model_zip(path: str | os.PathLike[str]) -> ModelZip:
+    """
+    Open an SB3 model zip without unpickling anything.
+
+    :param path: the ``.zip`` written by ``model.save`` (the suffix may be left out, as SB3 allows)
+    :raises FileNotFoundError: if there is no such file
+    :raises ValueError: if it is not a complete SB3 model zip (truncated, no ``data``, no weights)
+    """
+    path = os.fspath(path)
+    if not os.path.isfile(path) and os.path.isfile(path + ".zip"):
+        path += ".zip"
+    if not os.path.isfile(path):
+        raise FileNotFoundError(f"{path!r} does not exist (expected an SB3 model zip)")
+    try:
+        with zipfile.ZipFile(path) as archive:
+            raw = json.loads(archive.read("data"))
+            if archive.testzip() is not None:
+                raise zipfile.BadZipFile("a member fails its CRC check")
+        pickled = {key: item for key, item in raw.items() if isinstance(item, dict) and ":serialized:" in item}
+        # every pickled entry replaced: json_to_data never calls cloudpickle.loads
+        _, params, _ = load_from_zip_file(path, custom_objects=dict.fromkeys(pickled), device="cpu", print_system_info=False)
+    except (zipfile.BadZipFile, KeyError, json.JSONDecodeError, EOFError, RuntimeError, OSError) as error:
+        raise ValueError(f"{path!r} is not a complete SB3 model zip (truncated or damaged?): {error}") from error
+    if not params or "policy" not in params:
+        raise ValueError(f"{path!r} holds no policy weights (policy.pth): not an SB3 model zip")
+    data = {key: item for key, item in raw.items() if key not in pickled}
+    fields = {key: {k: v for k, v in item.items() if k != ":serialized:"} for key, item in pickled.items()}
+    return ModelZip(path, data, fields, params)
+
+
+def load_policy(
+    path: str | os.PathLike[str],
+    policy_class: type[ActorCriticPolicy] | None = None,
+    policy_kwargs: dict[str, Any] | None = None,
+) -> ActorCriticPolicy:
+    """
+    The policy of an SB3 model zip, rebuilt and loaded without unpickling anything.
+
+    :param path: the model zip
+    :param policy_class: the policy class (default: the one the zip names, if it is one of SB3's)
+    :param policy_kwargs: the policy's constructor kwargs; required if the zip pickled them
+    """
+    model_zip = read_model_zip(path)
+    kwargs = policy_kwargs_of(model_zip, policy_kwargs)
+    policy_class = policy_class or model_zip.policy_class() or ActorCriticPolicy
+    policy = policy_class(
+        model_zip.space("observation_space"), model_zip.space("action_space"), lr_schedule=lambda _: 0.0, **kwargs
+    )
+    load_state_dict(policy, model_zip)
+    return policy
+
+
+def policy_kwargs_of(model_zip: ModelZip, override: dict[str, Any] | None) -> dict[str, Any]:
+    """The zip's readable ``policy_kwargs`` updated with ``override``; an error if they were pickled and none is given."""
+    if "policy_kwargs" in model_zip.pickled:
+        if override is None:
+            raise ValueError(
+                f"{model_zip.path}: policy_kwargs are stored pickled (e.g. an activation_fn); pass them explicitly, "
+                "e.g. policy_kwargs=dict(net_arch=[64, 64], activation_fn=torch.nn.Tanh)"
+            )
+        return dict(override)
+    return {**(model_zip.data.get("policy_kwargs") or {}), **(override or {})}
+
+
+def load_state_dict(module: th.nn.Module, model_zip: ModelZip, key: str = "policy") -> None:
+    """Load the zip's ``key`` weights into ``module``, naming the zip if they do not fit."""
+    try:
+        module.load_state_dict(model_zip.params[key])
+    except RuntimeError as error:
+        raise ValueError(
+            f"{model_zip.path}: its {key} weights do not fit a {type(module).__name__} built from its data "
+            f"(a custom policy class or architecture must be passed): {error}"
+        ) from error
