@@ -143,10 +143,17 @@ class RLHG(PPO):
     ):
         if human_advantage not in gain.HUMAN_ADVANTAGES:
             raise ValueError(f"human_advantage={human_advantage!r} is not one of {gain.HUMAN_ADVANTAGES}")
-        if dual_clip is not None and dual_clip <= 1.0:
-            raise ValueError(f"dual_clip must be > 1 (the paper uses 3), got {dual_clip}")
-        if not np.isfinite(alpha) or alpha < 0:
-            raise ValueError(f"alpha must be a finite number >= 0, got {alpha}")
+        # Checked before anything is built: a NaN here would silently turn every policy weight into NaN.
+        alpha = _finite("alpha", alpha, low=0.0)
+        human_gamma = None if human_gamma is None else _finite("human_gamma", human_gamma, low=0.0, high=1.0)
+        human_gae_lambda = (
+            None if human_gae_lambda is None else _finite("human_gae_lambda", human_gae_lambda, low=0.0, high=1.0)
+        )
+        human_learning_rate = _finite("human_learning_rate", human_learning_rate, low=0.0, low_open=True)
+        if dual_clip is not None and _finite("dual_clip", dual_clip) <= 1.0:
+            raise ValueError(f"dual_clip must be > 1 (the paper uses 3) or None, got {dual_clip!r}")
+        if goal_weights is not None:
+            goal_weights = _finite_vector("goal_weights", goal_weights)
         super().__init__(
             policy,
             env,
@@ -169,7 +176,7 @@ class RLHG(PPO):
         self.alpha = float(alpha)
         self.human_advantage = human_advantage
         self.n_human_goals = self._infer_n_human_goals(n_human_goals, goal_weights)
-        weights = np.ones(self.n_human_goals) if goal_weights is None else np.asarray(goal_weights, dtype=np.float32)
+        weights = np.ones(self.n_human_goals) if goal_weights is None else goal_weights
         if weights.shape != (self.n_human_goals,):
             raise ValueError(f"goal_weights must have one weight per human goal ({self.n_human_goals}), got {goal_weights}")
         self.goal_weights = weights.astype(np.float32)
@@ -324,6 +331,12 @@ class RLHG(PPO):
                 "embedding, `wrappers.embed_partner` (or use the registered ids `rlhg/KAZ-v0`, `rlhg/Tag-v0`, "
                 "`rlhg/Spread-v0`); a gymnasium env of your own must add it in `step()`."
             ) from None
+        for idx, reward in enumerate(rewards):
+            if np.asarray(reward).dtype.kind not in "biuf":
+                raise TypeError(
+                    f"info['human_reward'] from env slot {idx} at timestep {self.num_timesteps} must be a number or an "
+                    f"array of numbers (one per human goal), got {reward!r} ({type(reward).__name__})"
+                )
         try:
             human_reward = np.array(rewards, dtype=np.float32).reshape(len(infos), -1)
         except ValueError:  # ragged: some slot has another number of goals
@@ -340,8 +353,14 @@ class RLHG(PPO):
                 f"info['human_reward'] from env slot {idx} at timestep {self.num_timesteps} is not finite: "
                 f"{rewards[idx]!r}. Nothing from this rollout was trained on."
             )
-        human_present = np.array([info.get("human_present", True) for info in infos], dtype=np.float32)
-        return human_reward, human_present
+        present = [info.get("human_present", True) for info in infos]
+        for idx, flag in enumerate(present):
+            if not isinstance(flag, (bool, np.bool_)):
+                raise TypeError(
+                    f"info['human_present'] from env slot {idx} at timestep {self.num_timesteps} must be a bool "
+                    f"(False in agent-only episodes), got {flag!r} ({type(flag).__name__})"
+                )
+        return human_reward, np.array(present, dtype=np.float32)
 
     def collect_rollouts(
         self,
@@ -664,6 +683,7 @@ class RLHG(PPO):
         """
         timesteps_before, episodes_before = self.num_timesteps, self._episode_num
         self.stage = "primitive"
+        self._primitive_present_samples = 0
         try:
             total_timesteps, callback = self._setup_learn(total_timesteps, callback, True, tb_log_name, progress_bar)
             callback.on_training_start(locals(), globals())
@@ -680,6 +700,12 @@ class RLHG(PPO):
         finally:
             self.stage = "enhance"
             self.num_timesteps, self._episode_num = timesteps_before, episodes_before
+        if self._primitive_present_samples == 0:
+            raise RuntimeError(
+                f"Stage I collected no step with the human present in {total_timesteps} timesteps (every step had "
+                "info['human_present'] False), so V_phi was not fitted: check the env's beta (1 = always with the human) "
+                "or run Stage I longer"
+            )
         self.primitive_value_fitted = True
         if self.warm_start_human_critic:
             self.human_value.copy_primitive_into_critic()
@@ -690,12 +716,14 @@ class RLHG(PPO):
     def _fit_primitive_value(self) -> None:
         buffer = self.rollout_buffer
         present = buffer.human_present.reshape(-1) > 0
-        if present.any():
-            targets = buffer.human_returns.reshape(-1, self.n_human_goals)[present]
-            predictions = buffer.primitive_values.reshape(-1, self.n_human_goals)[present]
-            self.primitive_value_explained_variance = float(explained_variance(predictions.ravel(), targets.ravel()))
-            self.logger.record("human/primitive_value_explained_variance", self.primitive_value_explained_variance)
-            self.logger.record("human/return_mean", float(targets.mean()))
+        self._primitive_present_samples += int(present.sum())
+        if not present.any():
+            return  # nothing to fit (Adam would still move the weights on its momentum)
+        targets = buffer.human_returns.reshape(-1, self.n_human_goals)[present]
+        predictions = buffer.primitive_values.reshape(-1, self.n_human_goals)[present]
+        self.primitive_value_explained_variance = float(explained_variance(predictions.ravel(), targets.ravel()))
+        self.logger.record("human/primitive_value_explained_variance", self.primitive_value_explained_variance)
+        self.logger.record("human/return_mean", float(targets.mean()))
         self.human_value.train()
         losses = []
         for _ in range(self.primitive_value_epochs):
@@ -743,7 +771,13 @@ class RLHG(PPO):
     # ------------------------------------------------------------------ saving
 
     def _excluded_save_params(self) -> list[str]:
-        return [*super()._excluded_save_params(), "_human_rng", "human_ep_info_buffer", "_episode_human_return"]
+        return [
+            *super()._excluded_save_params(),
+            "_human_rng",
+            "human_ep_info_buffer",
+            "_episode_human_return",
+            "_primitive_present_samples",
+        ]
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
         state_dicts, variables = super()._get_torch_save_params()
@@ -833,3 +867,30 @@ def _widen_input_layers(
                 f"shape {tuple(old_tensor.shape)} vs {tuple(new_tensor.shape)} (pass its policy_kwargs / policy class?)"
             )
     return result
+
+
+def _finite(name: str, value: Any, low: float | None = None, high: float | None = None, low_open: bool = False) -> float:
+    """``value`` as a float, or a ``ValueError`` naming ``name`` if it is not a finite number in ``[low, high]``."""
+    interval = f"{'(' if low_open else '['}{'-inf' if low is None else low}, {'inf' if high is None else high}]"
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ValueError(f"{name} must be a finite number in {interval}, got {value!r} ({type(value).__name__})")
+    number = float(value)
+    below = low is not None and (number <= low if low_open else number < low)
+    if not np.isfinite(number) or below or (high is not None and number > high):
+        raise ValueError(f"{name} must be a finite number in {interval}, got {value!r}")
+    return number
+
+
+def _finite_vector(name: str, values: Any) -> np.ndarray:
+    """``values`` as a 1-D float32 array, or a ``ValueError`` naming ``name`` if an entry is not a finite number."""
+    try:
+        array = np.asarray(values, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a sequence of finite numbers, got {values!r}") from None
+    if array.ndim != 1 or not np.isfinite(array).all() or array.dtype == object:
+        raise ValueError(f"{name} must be a 1-D sequence of finite numbers, got {values!r}")
+    if isinstance(values, str) or any(
+        isinstance(v, (str, bytes, bool, np.bool_)) for v in np.asarray(values, dtype=object).ravel()
+    ):
+        raise ValueError(f"{name} must be a sequence of finite numbers, got {values!r}")
+    return array.astype(np.float32)

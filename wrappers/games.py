@@ -50,7 +50,9 @@ class Game:
     num_goals: int = 1
 
     def __init__(self, max_cycles: int, env: ParallelEnv | None = None, render_mode: str | None = None) -> None:
-        self.max_cycles = max_cycles
+        if isinstance(max_cycles, bool) or not isinstance(max_cycles, (int, np.integer)) or max_cycles <= 0:
+            raise ValueError(f"max_cycles must be a positive integer (the episode length in steps), got {max_cycles!r}")
+        self.max_cycles = int(max_cycles)
         self.render_mode = render_mode
         self.env = self.make_env() if env is None else env
 
