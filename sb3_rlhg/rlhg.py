@@ -244,6 +244,17 @@ class RLHG(PPO):
         self._human_rng = np.random.default_rng(self._human_seed())
         self.human_ep_info_buffer: deque[float] = deque(maxlen=self._stats_window_size)
         self._episode_human_return = np.zeros(self.n_envs, dtype=np.float64)
+        self._restore_human_state()
+
+    def _restore_human_state(self) -> None:
+        """After ``load``: the human module's RNG and the human episode accumulators as they were saved (see ``save``)."""
+        rng_state = getattr(self, "_saved_human_rng_state", None)
+        if rng_state is not None:
+            self._human_rng.bit_generator.state = rng_state
+        self.human_ep_info_buffer.extend(getattr(self, "_saved_human_ep_info", None) or [])
+        episode_returns = getattr(self, "_saved_episode_human_return", None)
+        if episode_returns is not None and len(episode_returns) == self.n_envs:  # same envs: episodes carry on
+            self._episode_human_return[:] = episode_returns
 
     def _human_seed(self) -> int:
         entropy = None if self.seed is None else [self.seed, 0x5EED]
@@ -769,6 +780,14 @@ class RLHG(PPO):
         )
 
     # ------------------------------------------------------------------ saving
+
+    def save(self, path: Any, exclude: Any = None, include: Any = None) -> None:
+        """SB3's ``save``, with the human module's RNG state and the human episode accumulators as plain JSON, under
+        names that ``_setup_model`` (which ``load`` runs) restores rather than overwrites: a resumed run continues exactly."""
+        self._saved_human_rng_state = self._human_rng.bit_generator.state
+        self._saved_episode_human_return = self._episode_human_return.tolist()
+        self._saved_human_ep_info = list(self.human_ep_info_buffer)
+        super().save(path, exclude=exclude, include=include)
 
     def _excluded_save_params(self) -> list[str]:
         return [

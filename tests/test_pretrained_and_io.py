@@ -209,3 +209,38 @@ def test_bad_hyperparameters(kwargs, message):
         return
     with pytest.raises(ValueError, match=message):
         RLHG("MlpPolicy", env, **kwargs)
+
+
+@pytest.mark.parametrize("algo", ["rlhg", "hre"])
+def test_resume_is_exact(pretrained, tmp_path, algo):
+    """learn(2N) == learn(N), save, load, learn(N, reset_num_timesteps=False), with the global RNGs restored
+    around the load (SB3's load reseeds them) and the same env object carried on (force_reset=False)."""
+    import random
+
+    ppo, _ = pretrained
+    cls, n = {"rlhg": RLHG, "hre": HRE}[algo], 128
+    kwargs = {**FAST_PPO, "seed": 3, "human_batch_size": 32, "primitive_value_timesteps": 128}
+
+    def build():
+        env = make_vec_env(CoinShareEnv, n_envs=2, seed=0)
+        return cls.from_pretrained(ppo, env, **kwargs), env
+
+    straight, _ = build()
+    straight.learn(2 * n)
+
+    resumed, env = build()
+    resumed.learn(n)
+    resumed.save(tmp_path / "half.zip")
+    states = (th.get_rng_state(), np.random.get_state(), random.getstate())
+    resumed = cls.load(tmp_path / "half.zip", env=env, force_reset=False)
+    th.set_rng_state(states[0]), np.random.set_state(states[1]), random.setstate(states[2])
+    resumed.learn(n, reset_num_timesteps=False)
+
+    assert resumed.num_timesteps == straight.num_timesteps == 2 * n
+    for module in ("policy", "human_value"):
+        a, b = getattr(straight, module).state_dict(), getattr(resumed, module).state_dict()
+        for name in a:
+            th.testing.assert_close(b[name], a[name], rtol=0, atol=0, msg=f"{module}.{name}")
+    assert list(resumed.human_ep_info_buffer) == list(straight.human_ep_info_buffer)
+    assert len(straight.human_ep_info_buffer) > 0
+    np.testing.assert_array_equal(resumed._episode_human_return, straight._episode_human_return)
