@@ -752,6 +752,16 @@ class RLHG(PPO):
 
     # ------------------------------------------------------------------ Stage II entry point
 
+    @property
+    def stage_one_pending(self) -> bool:
+        """Whether ``learn`` will run Stage I first (a model from ``from_pretrained`` whose ``V_phi`` is not fitted yet)."""
+        return (
+            self._uses_gain()
+            and not self.primitive_value_fitted
+            and self.from_pretrained_agent
+            and self.primitive_value_timesteps > 0
+        )
+
     def learn(
         self: SelfRLHG,
         total_timesteps: int,

@@ -33,6 +33,7 @@ human_results`` plots it.
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import inspect
 import os
@@ -40,7 +41,7 @@ import shutil
 import threading
 import zipfile
 from collections import deque
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from typing import Any
 
 import gymnasium as gym
@@ -52,8 +53,9 @@ from rl_zoo3.utils import ALGOS
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
 from stable_baselines3.common.logger import CSVOutputFormat
+from stable_baselines3.common.monitor import Monitor, ResultsWriter
 from stable_baselines3.common.utils import configure_logger
-from stable_baselines3.common.vec_env import VecEnv, VecNormalize
+from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper, VecMonitor, VecNormalize
 
 import wrappers  # noqa: F401  (registers rlhg/KAZ-v0, rlhg/Tag-v0, rlhg/Spread-v0)
 from sb3_rlhg.rlhg import HRE, RLHG
@@ -299,6 +301,45 @@ class HumanEvalCallback(EvalCallback):
 # ---------------------------------------------------------------------------------------------- experiment manager
 
 
+def _monitors(venv: VecEnv) -> list[Monitor | VecMonitor]:
+    """The Monitor / VecMonitor wrappers that write ``venv``'s episodes (a SubprocVecEnv's are out of reach)."""
+    found: list[Monitor | VecMonitor] = []
+    while isinstance(venv, VecEnvWrapper):
+        if isinstance(venv, VecMonitor):
+            found.append(venv)
+        venv = venv.venv
+    for env in getattr(venv, "envs", []):
+        while isinstance(env, gym.Wrapper):
+            if isinstance(env, Monitor):
+                found.append(env)
+            env = env.env
+    return found
+
+
+@contextlib.contextmanager
+def monitor_files_in(venv: VecEnv, folder: str) -> Iterator[None]:
+    """Episodes that end inside the block are written to ``folder`` (same file names) instead of the monitors' own files."""
+    swapped = [m for m in _monitors(venv) if m.results_writer is not None]
+    if not swapped:
+        yield
+        return
+    os.makedirs(folder, exist_ok=True)
+    originals = [m.results_writer for m in swapped]
+    for monitor, writer in zip(swapped, originals, strict=True):
+        name = os.path.basename(writer.file_handler.name)
+        monitor.results_writer = ResultsWriter(
+            os.path.join(folder, name),
+            header={"t_start": monitor.t_start, "env_id": "stage1"},
+            extra_keys=writer.logger.fieldnames[3:],
+        )
+    try:
+        yield
+    finally:
+        for monitor, writer in zip(swapped, originals, strict=True):
+            monitor.results_writer.close()
+            monitor.results_writer = writer
+
+
 def _constructor_parameters(algo_class: type) -> set[str]:
     """Keyword arguments that ``algo_class(...)`` accepts, following ``**kwargs`` up the class hierarchy."""
     names: set[str] = set()
@@ -521,6 +562,11 @@ class RLHGExperimentManager(ExperimentManager):
         model.set_logger(logger)
         if not isinstance(model, RLHG):
             self.callbacks.append(HumanReturnCallback())
+        elif model.stage_one_pending:
+            # Stage I's episodes go to stage1/*.monitor.csv, so that rl-zoo3's plot_train (which globs the run's
+            # *.monitor.csv) shows Stage II only, on Stage II's own step count.
+            with monitor_files_in(model.get_env(), os.path.join(self.save_path, "stage1")):
+                model.estimate_primitive_value(model.primitive_value_timesteps, progress_bar=self.show_progress)
         super().learn(model)
 
     # -- envs and callbacks --------------------------------------------------------------------------------------

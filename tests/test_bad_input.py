@@ -176,6 +176,7 @@ MARKER_KEY = "unpickled_marker"
 
 def booby_trapped_zip(source: pathlib.Path, target: pathlib.Path, marker: pathlib.Path) -> None:
     """``source`` with pickled fields that create ``marker`` when unpickled (its readable fields kept)."""
+
     def trap(value: object) -> dict[str, str]:
         return {":serialized:": base64.b64encode(cloudpickle.dumps(_Touch(marker, value))).decode()}
 

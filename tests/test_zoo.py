@@ -117,6 +117,19 @@ def test_rlhg_from_pretrained_runs_stage_one_first(rlhg_run: pathlib.Path, logs:
     assert stage_one[0] and not stage_one[-1]
     # Stage I rows come before every Stage II row
     assert np.flatnonzero(stage_one).max() < np.flatnonzero(~stage_one & table["rollout/ep_rew_mean"].notna()).min()
+
+    # Stage I's episodes are in stage1/, out of plot_train's glob: the run's monitor files hold Stage II only
+    def steps(files: list[pathlib.Path]) -> int:
+        return int(sum(pd.read_csv(f, skiprows=1)["l"].sum() for f in files))
+
+    stage_two_files, stage_one_files = (
+        sorted(rlhg_run.glob("*.monitor.csv")),
+        sorted((rlhg_run / "stage1").glob("*.monitor.csv")),
+    )
+    assert [f.name for f in stage_one_files] == [f.name for f in stage_two_files] == [f"{i}.monitor.csv" for i in range(4)]
+    rollout = RLHG.load(rlhg_run / f"{TAG}.zip", device="cpu").n_steps * 4
+    assert 0 < steps(stage_one_files) <= max(1024, rollout)  # primitive_value_timesteps, in whole rollouts
+    assert 2048 - 4 * 100 <= steps(stage_two_files) <= 2048  # -n 2048; Tag episodes are 100 steps
     model = RLHG.load(rlhg_run / f"{TAG}.zip", device="cpu")
     assert model.primitive_value_fitted and model.from_pretrained_agent and model.beta == 0.8
     # the task gate (beta < 1) widened the pretrained input by one
