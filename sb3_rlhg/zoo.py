@@ -691,10 +691,43 @@ def create_test_env(
     return zoo_create_test_env(env_id, n_envs=n_envs, seed=seed, env_kwargs=env_kwargs, **kwargs)
 
 
+class HumanReturnPrinter(VecEnvWrapper):
+    """For ``enjoy``: prints each finished episode's human return beside its task return (slot 0, as rl-zoo3
+    prints), and their means at ``close``. The task return is the env's reward before any normalisation."""
+
+    def __init__(self, venv: VecEnv) -> None:
+        super().__init__(venv)
+        self.task, self.human = 0.0, 0.0
+        self.episodes: list[tuple[float, float]] = []
+
+    def reset(self) -> Any:
+        self.task, self.human = 0.0, 0.0
+        return self.venv.reset()
+
+    def step_wait(self) -> Any:
+        obs, rewards, dones, infos = self.venv.step_wait()
+        self.task += float(rewards[0])
+        self.human += float(np.sum(infos[0].get("human_reward", 0.0)))
+        if dones[0]:
+            print(f"Episode task return: {self.task:.2f}, human return: {self.human:.2f}")
+            self.episodes.append((self.task, self.human))
+            self.task, self.human = 0.0, 0.0
+        return obs, rewards, dones, infos
+
+    def close(self) -> None:
+        if self.episodes:
+            task, human = np.array(self.episodes).T
+            print(
+                f"{len(self.episodes)} episodes: task return {task.mean():.2f} +/- {task.std():.2f}, "
+                f"human return {human.mean():.2f} +/- {human.std():.2f}"
+            )
+        self.venv.close()
+
+
 def enjoy() -> None:
     """``python -m rl_zoo3.enjoy`` with RLHG/HRE and the project's games."""
     import rl_zoo3.enjoy
 
     register()
-    rl_zoo3.enjoy.create_test_env = create_test_env  # type: ignore[assignment]
+    rl_zoo3.enjoy.create_test_env = lambda *args, **kwargs: HumanReturnPrinter(create_test_env(*args, **kwargs))
     rl_zoo3.enjoy.enjoy()

@@ -1,6 +1,7 @@
 """The rl-zoo3 side: `python -m sb3_rlhg.train` / `enjoy` on the project's games, configs, errors and plots."""
 
 import pathlib
+import re
 import subprocess
 import sys
 
@@ -144,6 +145,13 @@ def test_enjoy_replays_an_rlhg_run(rlhg_run: pathlib.Path, logs: pathlib.Path, m
     run_enjoy(monkeypatch, "--algo", "rlhg", "--env", "rlhg/Tag-v0", "-f", logs, "--no-render", "-n", 250)
     out = capsys.readouterr().out
     assert "Mean reward" in out and "2 Episodes" in out
+    # the human's return beside the task return, per episode and on average
+    episodes = re.findall(r"Episode task return: ([-\d.]+), human return: ([-\d.]+)", out)
+    rewards = re.findall(r"Episode Reward: ([-\d.]+)", out)
+    assert len(episodes) == len(rewards) == 2
+    assert [task for task, _ in episodes] == rewards  # the same task return rl-zoo3 prints (Tag: not normalised)
+    assert all(float(task) >= float(human) for task, human in episodes)  # the human's tags are part of the team's
+    assert re.search(r"2 episodes: task return [\d.]+ \+/- [\d.]+, human return [\d.]+ \+/- [\d.]+", out)
 
 
 def run_zoo_plot(monkeypatch: pytest.MonkeyPatch, name: str, *argv: str) -> None:
