@@ -21,6 +21,7 @@ def evaluate_human_gain(
     n_eval_episodes: int = 50,
     deterministic: bool = True,
     goal_weights: np.ndarray | None = None,
+    progress_bar: bool | str = False,
 ) -> EpisodeReturns:
     """
     Play ``n_eval_episodes`` episodes and return the task and human return of each.
@@ -33,6 +34,7 @@ def evaluate_human_gain(
     :param n_eval_episodes: number of episodes
     :param deterministic: whether to use deterministic actions
     :param goal_weights: weights of the human goals (default: the model's, else all ones)
+    :param progress_bar: show a progress bar over the episodes (a string labels it)
     """
     if not isinstance(env, VecEnv):
         env = DummyVecEnv([lambda: env])  # type: ignore[list-item, return-value]
@@ -44,6 +46,11 @@ def evaluate_human_gain(
     lengths = np.zeros(n_envs, dtype=int)
     present = np.ones(n_envs, dtype=bool)
     episodes: list[tuple[float, np.ndarray, bool, int]] = []
+    bar = None
+    if progress_bar:
+        from tqdm.rich import tqdm
+
+        bar = tqdm(total=n_eval_episodes, desc=progress_bar if isinstance(progress_bar, str) else "evaluation", unit="episode")
     obs = env.reset()
     while (counts < targets).any():
         actions, _ = model.predict(obs, deterministic=deterministic)  # type: ignore[arg-type]
@@ -63,7 +70,11 @@ def evaluate_human_gain(
             if counts[idx] < targets[idx]:
                 episodes.append((float(task_sum[idx]), human_sum[idx].copy(), bool(present[idx]), int(lengths[idx])))
                 counts[idx] += 1
+                if bar is not None:
+                    bar.update(1)
             task_sum[idx], human_sum[idx], lengths[idx], present[idx] = 0.0, 0.0, 0, True
+    if bar is not None:
+        bar.close()
     per_goal = np.stack([episode[1] for episode in episodes])
     if goal_weights is None:
         goal_weights = getattr(model, "goal_weights", np.ones(per_goal.shape[1]))

@@ -11,6 +11,7 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.vec_env import VecEnv
 
+from sb3_rlhg.callbacks import LabelledProgressBar
 from sb3_rlhg.evaluation import EpisodeReturns, evaluate_human_gain
 from sb3_rlhg.rlhg import HRE, RLHG
 
@@ -62,38 +63,58 @@ def pretrain_and_finetune(
     :param out_dir: where to save the three models (atomically), if given
     :param progress_bar: show progress bars
     """
+
+    def bar(label: str) -> list[LabelledProgressBar] | None:
+        return [LabelledProgressBar(f"seed {seed}: {label}")] if progress_bar else None
+
     result = PipelineResult(seed=seed)
     env = make_env(seed)
     pretrained = PPO("MlpPolicy", env, seed=seed, **(ppo_kwargs or {}))
-    pretrained.learn(pretrain_timesteps, progress_bar=progress_bar)
+    pretrained.learn(pretrain_timesteps, callback=bar("PPO pretraining (pi_0)"))
     rlhg = RLHG.from_pretrained(
         pretrained, env, seed=seed, primitive_value_timesteps=primitive_value_timesteps, **(rlhg_kwargs or {})
     )
-    rlhg.learn(finetune_timesteps, progress_bar=progress_bar)
+    rlhg.estimate_primitive_value(primitive_value_timesteps, callback=bar("RLHG Stage I (V_phi, policy frozen)"))
+    rlhg.learn(finetune_timesteps, callback=bar("RLHG Stage II"))
     hre = HRE.from_pretrained(pretrained, env, seed=seed, **(hre_kwargs or {}))
-    hre.learn(finetune_timesteps, progress_bar=progress_bar)
+    hre.learn(finetune_timesteps, callback=bar("HRE"))
     result.models = {"ppo_pretrained": pretrained, "rlhg": rlhg, "hre": hre}
     result.primitive_value_explained_variance = rlhg.primitive_value_explained_variance
     for name, model in result.models.items():
-        result.returns[name] = evaluate_human_gain(model, make_env(seed + 10_000), eval_episodes)
+        label = f"seed {seed}: evaluating {name}" if progress_bar else False
+        result.returns[name] = evaluate_human_gain(model, make_env(seed + 10_000), eval_episodes, progress_bar=label)
         if out_dir is not None:
             save_atomic(model, pathlib.Path(out_dir) / f"{name}_seed{seed}")
     return result
 
 
+def _ci95_half_width(values: np.ndarray) -> float:
+    """Half-width of the normal-approximation 95 % CI of the mean of ``values``."""
+    return float(1.96 * values.std(ddof=1) / np.sqrt(len(values))) if len(values) > 1 else float("nan")
+
+
 def summarize(results: list[PipelineResult], reference: str = "ppo_pretrained") -> dict[str, dict[str, float]]:
-    """Per agent: mean and spread over seeds of the task return, human return and the ratios to ``reference``."""
+    """
+    Per agent: the mean task and human return per episode, their spread (``*_err``: with one seed the 95 % CI
+    half-width over its episodes, with several the standard deviation over the seeds' means), and the
+    ratios to ``reference``, seed by seed.
+    """
     summary: dict[str, dict[str, float]] = {}
     for name in results[0].returns:
         task = np.array([r.returns[name].task.mean() for r in results])
         human = np.array([r.returns[name].human.mean() for r in results])
         ref_task = np.array([r.returns[reference].task.mean() for r in results])
         ref_human = np.array([r.returns[reference].human.mean() for r in results])
+        if len(results) == 1:
+            task_err, human_err = (_ci95_half_width(getattr(results[0].returns[name], key)) for key in ("task", "human"))
+        else:
+            task_err, human_err = float(task.std()), float(human.std())
         summary[name] = {
             "task_mean": float(task.mean()),
-            "task_std": float(task.std()),
+            "task_err": task_err,
             "human_mean": float(human.mean()),
-            "human_std": float(human.std()),
+            "human_err": human_err,
+            "n_episodes": int(np.mean([len(r.returns[name].task) for r in results])),
             "human_gain_mean": float((human - ref_human).mean()),
             "task_ratio_mean": float((task / ref_task).mean()),
             "task_ratio_min": float((task / ref_task).min()),
@@ -104,13 +125,21 @@ def summarize(results: list[PipelineResult], reference: str = "ppo_pretrained") 
 
 
 def format_table(summary: dict[str, dict[str, float]], n_seeds: int) -> str:
+    """The summary as a text table that says what its numbers are."""
+    n_episodes = next(iter(summary.values()))["n_episodes"]
+    spread = f"95 % CI over the {n_episodes} episodes" if n_seeds == 1 else f"± std over {n_seeds} seeds"
     lines = [
-        f"{'agent':<16}{'task return':>20}{'human return':>20}{'human gain':>12}{'task ratio':>12}{'human ratio':>12}",
+        f"Return per episode (mean, {spread}; {n_episodes} evaluation episodes per agent and seed)",
+        f"{'agent':<16}{'task return':>22}{'human return':>22}{'human gain':>12}{'task ratio':>12}{'human ratio':>12}",
     ]
     for name, s in summary.items():
+        if n_seeds == 1:
+            task = f"{s['task_mean']:.2f} [{s['task_mean'] - s['task_err']:.2f}, {s['task_mean'] + s['task_err']:.2f}]"
+            human = f"{s['human_mean']:.2f} [{s['human_mean'] - s['human_err']:.2f}, {s['human_mean'] + s['human_err']:.2f}]"
+        else:
+            task, human = f"{s['task_mean']:.2f} ± {s['task_err']:.2f}", f"{s['human_mean']:.2f} ± {s['human_err']:.2f}"
         lines.append(
-            f"{name:<16}{s['task_mean']:>12.2f} ± {s['task_std']:<5.2f}{s['human_mean']:>12.2f} ± {s['human_std']:<5.2f}"
-            f"{s['human_gain_mean']:>12.2f}{s['task_ratio_mean']:>12.3f}{s['human_ratio_mean']:>12.2f}"
+            f"{name:<16}{task:>22}{human:>22}{s['human_gain_mean']:>12.2f}{s['task_ratio_mean']:>12.3f}{s['human_ratio_mean']:>12.2f}"
         )
-    lines.append(f"(mean ± std over {n_seeds} seed(s); ratios and gain are against ppo_pretrained, seed by seed)")
+    lines.append(f"(human gain: human return minus {next(iter(summary))}'s; ratios: to {next(iter(summary))}'s, seed by seed)")
     return "\n".join(lines)

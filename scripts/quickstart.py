@@ -59,11 +59,17 @@ def main() -> None:
     print()
     print(format_table(summary, len(results)))
     explained = [r.primitive_value_explained_variance for r in results]
-    print(f"V_phi explained variance after Stage I: {np.mean(explained):.3f} (per seed: {np.round(explained, 3).tolist()})")
+    print(
+        f"V_phi explained variance after Stage I: {np.mean(explained):.3f} (per seed: {np.round(explained, 3).tolist()}). "
+        "1 means V_phi predicts the human's return exactly, 0 no better than its mean; near or below 0, the gain "
+        "RLHG learns from is mostly noise (train Stage I longer)."
+    )
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "summary.json").write_text(json.dumps({"game": args.game, "seeds": args.seeds, "agents": summary}, indent=2))
     figure = args.out / "quickstart.png"
-    plot_agent_comparison(results, figure, title=f"{args.game}: {len(results)} seed(s), {args.eval_episodes} episodes each")
+    plot_agent_comparison(
+        results, figure, title=f"{args.game}: {len(results)} seed(s), {args.eval_episodes} evaluation episodes each"
+    )
     print(f"saved {figure} and {args.out / 'summary.json'} ({time.time() - start:.0f} s)")
 
 
