@@ -12,16 +12,18 @@ if [ -z "$VENV" ]; then
   trap 'rm -rf "$(dirname "$VENV")"' EXIT
 fi
 PIP=("$VENV/bin/python" -m pip install --quiet --disable-pip-version-check)
+# pip warns about every absent local index folder of this machine's pip config: keep pip's other messages
+pip_install() { "${PIP[@]}" "$@" 2> >(grep -v "^WARNING: Location '.*' is ignored" >&2); }
 step() { echo "[check_latest $(date +%H:%M:%S)] $*"; }
 
 step "1/4 throwaway venv $VENV"
 "$PYTHON" -m venv "$VENV"
-"${PIP[@]}" --upgrade pip setuptools
+pip_install --upgrade pip setuptools
 step "2/4 PyTorch CPU build (constraints/cpu.txt), so nothing pulls a CUDA build"
-"${PIP[@]}" -c constraints/cpu.txt torch
+pip_install -c constraints/cpu.txt torch
 step "3/4 the newest releases pyproject.toml allows"
-"${PIP[@]}" -c constraints/cpu.txt --upgrade --upgrade-strategy eager -e ".[dev]"
-"${PIP[@]}" --no-deps overcooked-ai==1.1.0
+pip_install -c constraints/cpu.txt --upgrade --upgrade-strategy eager -e ".[dev]"
+pip_install --no-deps overcooked-ai==1.1.0
 "$VENV/bin/python" -m pip freeze --exclude-editable | grep -iE '^(stable.baselines3|sb3.contrib|gymnasium|pettingzoo|supersuit|mpe2|torch|numpy|rl.zoo3)==' | tr '\n' ' '
 echo
 step "4/4 ruff and the fast suite (the README's test command, without the setup)"

@@ -8,18 +8,20 @@ cd "$(dirname "$0")/.."
 PYTHON="${PYTHON:-python3}"
 LOCK="${LOCK:-constraints/lock.txt}"
 PIP=(.venv/bin/python -m pip install --quiet --disable-pip-version-check)
+# pip warns about every absent local index folder of this machine's pip config: keep pip's other messages
+pip_install() { "${PIP[@]}" "$@" 2> >(grep -v "^WARNING: Location '.*' is ignored" >&2); }
 step() { echo "[setup $(date +%H:%M:%S)] $*"; }
 
 step "1/5 virtual environment .venv ($("$PYTHON" --version))"
 [ -x .venv/bin/python ] || "$PYTHON" -m venv .venv
 step "2/5 pip and setuptools at the locked versions ($LOCK)"
-"${PIP[@]}" -c "$LOCK" pip setuptools
+pip_install -c "$LOCK" pip setuptools
 step "3/5 PyTorch, CPU build ($(grep '^torch==' "$LOCK"))"
-"${PIP[@]}" -c "$LOCK" torch
+pip_install -c "$LOCK" torch
 step "4/5 sb3-rlhg with its dev extra (SB3, PettingZoo, SuperSuit, mpe2, rl-zoo3, ...), about a minute"
 # no build isolation: the package is built with the locked setuptools, not the newest
-"${PIP[@]}" -c "$LOCK" --no-build-isolation -e ".[dev]"
+pip_install -c "$LOCK" --no-build-isolation -e ".[dev]"
 step "5/5 overcooked-ai, without its declared deps"
 # wrappers.overcooked uses only overcooked-ai's MDP and data: its declared deps (gym, pygame, ipython) clash
-"${PIP[@]}" -c "$LOCK" --no-deps overcooked-ai
+pip_install -c "$LOCK" --no-deps overcooked-ai
 step "done: $(.venv/bin/python -m pip freeze --exclude-editable | wc -l) packages in .venv"
