@@ -19,8 +19,9 @@ pip_install -c "$LOCK" pip setuptools
 step "3/5 PyTorch, CPU build ($(grep '^torch==' "$LOCK"))"
 pip_install -c "$LOCK" torch
 step "4/5 sb3-rlhg with its dev extra (SB3, PettingZoo, SuperSuit, mpe2, rl-zoo3, ...), about a minute"
-# no build isolation: the package is built with the locked setuptools, not the newest
-pip_install -c "$LOCK" --no-build-isolation -e ".[dev]"
+# no build isolation: the package is built with the locked setuptools, not the newest; setuptools' banner about
+# editable installs says nothing a user of this checkout needs
+PYTHONWARNINGS="ignore:Editable installation" pip_install -c "$LOCK" --no-build-isolation -e ".[dev]"
 step "5/5 overcooked-ai, without its declared deps"
 # wrappers.overcooked uses only overcooked-ai's MDP and data: its declared deps (gym, pygame, ipython) clash
 pip_install -c "$LOCK" --no-deps overcooked-ai
