@@ -13,17 +13,8 @@ from stable_baselines3.common.vec_env import VecEnv
 
 from sb3_rlhg.callbacks import LabelledProgressBar
 from sb3_rlhg.evaluation import EpisodeReturns, evaluate_human_gain
+from sb3_rlhg.files import save_model_atomic
 from sb3_rlhg.rlhg import HRE, RLHG
-
-
-def save_atomic(model: BaseAlgorithm, path: str | os.PathLike[str]) -> pathlib.Path:
-    """Save ``model`` to ``path`` (a ``.zip``) through a temporary file, so a crash never leaves half a zip."""
-    path = pathlib.Path(path).with_suffix(".zip")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp.zip")
-    model.save(tmp)
-    os.replace(tmp, path)
-    return path
 
 
 @dataclass
@@ -84,7 +75,7 @@ def pretrain_and_finetune(
         label = f"seed {seed}: evaluating {name}" if progress_bar else False
         result.returns[name] = evaluate_human_gain(model, make_env(seed + 10_000), eval_episodes, progress_bar=label)
         if out_dir is not None:
-            save_atomic(model, pathlib.Path(out_dir) / f"{name}_seed{seed}")
+            save_model_atomic(model, pathlib.Path(out_dir) / f"{name}_seed{seed}")
     return result
 
 

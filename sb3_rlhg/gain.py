@@ -6,6 +6,7 @@ Notation (``../shared/docs/rlhg-spec.md``), arrays shaped ``(n_steps, n_envs, K)
 
 - ``G^H_t``  human return, a lambda-return on the human reward ``r^H`` bootstrapped with ``V_H``
 - ``Δ_t = G^H_t - V_φ(s_t)``                              human gain over the primitive (pretrained-agent) value
+- ``L_φ = ½ E[(G^H_t - V_φ(s_t))²]``                       Stage I (policy frozen at ``pi_0``), likewise ``V_H`` in Stage II
 - ``L_ω = ½ E[1(Δ_t > 0) (Δ_t - V_ω(s_t))²]``            gain network loss (expected *positive* gain)
 - ``Â_H``:
     ``"gain"``           ``Δ_t - V_ω(s_t)``
@@ -14,14 +15,17 @@ Notation (``../shared/docs/rlhg-spec.md``), arrays shaped ``(n_steps, n_envs, K)
 - combined advantage ``A_t + α · 1(human present) · Σ_k w_k Â_H,t,k``
 - PPO's clipped surrogate on it, optionally dual-clipped (Ye et al. 2020): ``max(min(r A, clip(r) A), c A)`` for ``A < 0``
 
-Everything here is plain NumPy (the surrogate: PyTorch), without state, so that tests can check it line by line
+Everything here is plain NumPy (the losses and the surrogate: PyTorch), without state, so that tests can check it line by line
 against an independent reference.
 """
+
+from typing import TypeVar
 
 import numpy as np
 import torch as th
 
 HUMAN_ADVANTAGES = ("gain", "positive_gain", "hre")
+Array = TypeVar("Array", np.ndarray, th.Tensor)
 
 
 def lambda_returns(
@@ -72,10 +76,35 @@ def human_gain(human_returns: np.ndarray, primitive_values: np.ndarray) -> np.nd
     return human_returns - primitive_values
 
 
-def gain_loss_mask(gains: np.ndarray, human_present: np.ndarray) -> np.ndarray:
-    """``1(Δ_t > 0)`` on human-agent steps: the samples the gain network ``V_ω`` is fit on."""
-    present = human_present.reshape(human_present.shape + (1,) * (gains.ndim - human_present.ndim))
-    return ((gains > 0) & (present > 0)).astype(np.float32)
+def gain_loss_mask(gains: Array, human_present: Array) -> Array:
+    """``1(Δ_t > 0)`` on human-agent steps: the samples the gain network ``V_ω`` is fit on (NumPy or PyTorch)."""
+    present = human_present.reshape(tuple(human_present.shape) + (1,) * (gains.ndim - human_present.ndim))
+    mask = (gains > 0) & (present > 0)
+    return mask.float() if isinstance(mask, th.Tensor) else mask.astype(np.float32)
+
+
+def _mean_over_human_samples(squared_errors: th.Tensor, human_present: th.Tensor) -> th.Tensor:
+    """``½ E[...]`` over the human-agent samples (and the K goals); 0 if the batch has none."""
+    n_samples = th.clamp(human_present.sum() * squared_errors.shape[-1], min=1.0)
+    return 0.5 * squared_errors.sum() / n_samples
+
+
+def human_value_loss(predictions: th.Tensor, human_returns: th.Tensor, human_present: th.Tensor) -> th.Tensor:
+    """
+    ``½ E[(G^H_t - V(s_t))²]`` over human-agent samples: the loss of ``V_φ`` in Stage I (on ``pi_0``'s returns)
+    and of ``V_H`` in Stage II.
+
+    :param predictions: ``V(s_t)``, ``(batch, K)``
+    :param human_returns: ``G^H_t``, ``(batch, K)``
+    :param human_present: ``(batch,)``, 1 on human-agent samples
+    """
+    present = human_present.unsqueeze(-1)
+    return _mean_over_human_samples(present * (human_returns - predictions) ** 2, human_present)
+
+
+def gain_value_loss(gain_values: th.Tensor, gains: th.Tensor, human_present: th.Tensor) -> th.Tensor:
+    """``L_ω = ½ E[1(Δ_t > 0) (Δ_t - V_ω(s_t))²]``, the expectation over human-agent samples (the paper's Eq. 6)."""
+    return _mean_over_human_samples(gain_loss_mask(gains, human_present) * (gains - gain_values) ** 2, human_present)
 
 
 def human_centred_advantage(

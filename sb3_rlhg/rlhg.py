@@ -17,7 +17,7 @@ from stable_baselines3.common.utils import explained_variance, obs_as_tensor, sa
 from stable_baselines3.common.vec_env import VecEnv
 from torch.nn import functional as F
 
-from sb3_rlhg import gain, safe_load
+from sb3_rlhg import files, gain
 from sb3_rlhg.buffers import RLHGRolloutBuffer
 from sb3_rlhg.human_value import HumanValueModule
 
@@ -278,7 +278,7 @@ class RLHG(PPO):
         flag), the input layers are widened with zero weights, so the new policy computes exactly
         what ``pi_0`` did. ``learn`` runs Stage I first (``primitive_value_timesteps``).
 
-        A zip is read without unpickling anything (:mod:`sb3_rlhg.safe_load`): hyperparameters that
+        A zip is read without unpickling anything (:mod:`sb3_rlhg.files`): hyperparameters that
         exist only as a pickle (a custom schedule, ``policy_kwargs`` with classes) must then be passed.
         An RLHG or HRE zip works too: its actor-critic is taken, its human value module is not.
 
@@ -291,7 +291,7 @@ class RLHG(PPO):
             if allow_pickle:
                 pretrained = PPO.load(pretrained, device="cpu")
             else:
-                return cls._from_pretrained_zip(safe_load.read_model_zip(pretrained), env, kwargs)
+                return cls._from_pretrained_zip(files.read_model_zip(pretrained), env, kwargs)
         if not isinstance(pretrained, PPO):
             raise TypeError(f"pretrained must be a PPO model or the path of its zip, got {type(pretrained).__name__}")
         defaults = {name: getattr(pretrained, name) for name in _PPO_HYPERPARAMETERS}
@@ -301,11 +301,11 @@ class RLHG(PPO):
         return model
 
     @classmethod
-    def _from_pretrained_zip(cls: type[SelfRLHG], model_zip: safe_load.ModelZip, env: GymEnv, kwargs: dict) -> SelfRLHG:
+    def _from_pretrained_zip(cls: type[SelfRLHG], model_zip: files.ModelZip, env: GymEnv, kwargs: dict) -> SelfRLHG:
         defaults: dict[str, Any] = {}
         for name in _PPO_HYPERPARAMETERS:
             if name == "policy_kwargs":
-                defaults[name] = safe_load.policy_kwargs_of(model_zip, kwargs.get("policy_kwargs"))
+                defaults[name] = files.policy_kwargs_of(model_zip, kwargs.get("policy_kwargs"))
             elif name in model_zip.data:
                 defaults[name] = model_zip.data[name]
             elif name in model_zip.pickled and name not in kwargs:

@@ -92,7 +92,7 @@ def main() -> None:
     medians = {name: statistics.median(values) for name, values in rates.items()}
     print("median steps/s (CPU time): " + ", ".join(f"{name} {value:.0f}" for name, value in medians.items()))
     if args.json is not None:
-        from wrappers.atomic import atomic_open
+        from sb3_rlhg.files import atomic_open
 
         record = {
             "env": args.env,

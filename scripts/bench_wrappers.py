@@ -19,17 +19,13 @@ The last line printed is ``wrapper/raw steps-per-second ratio: X.XX``, the lowes
 import argparse
 import importlib
 import statistics
-import sys
 import time
 from collections.abc import Callable
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 import supersuit as ss
 import torch
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout without installing
 
 from wrappers.vec import make_vec_env, spaces_differ  # noqa: E402
 

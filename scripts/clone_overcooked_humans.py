@@ -40,9 +40,9 @@ def clone_layout(layout: str, args: argparse.Namespace) -> dict[str, Any]:
     import numpy as np
 
     from wrappers import PolicyPartner
-    from wrappers.cloning import behaviour_clone, save_clone
+    from wrappers.demos.cloning import behaviour_clone, save_clone
     from wrappers.overcooked import play_pair
-    from wrappers.overcooked_data import load_trials, pool_seats, trials_to_demonstrations
+    from wrappers.overcooked.data import load_trials, pool_seats, trials_to_demonstrations
 
     out_dir = args.out_dir / layout
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -142,7 +142,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     import torch as th
 
     th.set_num_threads(1)
-    from wrappers.overcooked_data import HumanDataError
+    from wrappers.overcooked.data import HumanDataError
 
     try:
         return {layout: clone_layout(layout, args) for layout in layouts}

@@ -40,8 +40,8 @@ def main(argv: list[str] | None = None) -> dict:
 
     th.set_num_threads(1)
     from wrappers import PolicyPartner
-    from wrappers.cloning import behaviour_clone, evaluate_in_seat, save_clone
-    from wrappers.recording import DemonstrationError, load_many
+    from wrappers.demos.cloning import behaviour_clone, evaluate_in_seat, save_clone
+    from wrappers.demos.recording import DemonstrationError, load_many
 
     try:
         demos = load_many(args.demos, game=args.game, seat=args.seat)

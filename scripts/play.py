@@ -3,7 +3,7 @@
 One of the agent zips given with ``--agent`` (PPO, HRE or RLHG, loaded without unpickling) is
 drawn at random and shown only by a random code, so the player does not know which it is. The
 window shows the game and the player's own goal score (the human reward so far). The player's
-steps are recorded as demonstrations (appended to ``--demos``, see :mod:`wrappers.recording`);
+steps are recorded as demonstrations (appended to ``--demos``, see :mod:`wrappers.demos.recording`);
 afterwards a short questionnaire (1 = disagree ... 5 = agree) is asked on the terminal (or taken
 from ``--answers``) and the session is saved as JSON (written atomically) for
 ``scripts/summarize_sessions.py``.
@@ -38,7 +38,7 @@ from typing import Any
 
 import numpy as np
 
-from wrappers.atomic import atomic_open
+from sb3_rlhg.files import atomic_open
 
 #: questionnaire items: key in the session file -> statement (answered 1 = disagree ... 5 = agree)
 QUESTIONS = {
@@ -193,8 +193,8 @@ def play(args: argparse.Namespace) -> Path:
     import pygame
 
     from wrappers import PolicyPartner, SingleAIEnv
-    from wrappers.keyboard import KEY_HELP, KeyboardPartner
-    from wrappers.recording import DemonstrationError, DemoRecorder, load_demonstrations
+    from wrappers.demos.recording import DemonstrationError, DemoRecorder, load_demonstrations
+    from wrappers.partners.keyboard import KEY_HELP, KeyboardPartner
 
     demos_path = args.demos or args.out_dir / f"demos_{args.game}.npz"
     if demos_path.exists():

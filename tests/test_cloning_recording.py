@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from wrappers import embed_partner
-from wrappers.cloning import behaviour_clone
-from wrappers.recording import (
+from wrappers.demos.cloning import behaviour_clone
+from wrappers.demos.recording import (
     ARRAY_KEYS,
     FORMAT_VERSION,
     DemonstrationError,

@@ -12,9 +12,10 @@ import pytest
 import torch as th
 
 import wrappers
-from wrappers.cloning import behaviour_clone, save_clone
+from wrappers.demos.cloning import behaviour_clone, save_clone
+from wrappers.demos.recording import load_demonstrations
 from wrappers.overcooked import LAYOUT_NAMES, play_pair
-from wrappers.overcooked_data import (
+from wrappers.overcooked.data import (
     HumanDataError,
     human_data_path,
     load_trials,
@@ -22,8 +23,7 @@ from wrappers.overcooked_data import (
     replay_trial,
     trials_to_demonstrations,
 )
-from wrappers.overcooked_env import DATA_GRIDS, HumanDataGridworld, OvercookedGridworld
-from wrappers.recording import load_demonstrations
+from wrappers.overcooked.env import DATA_GRIDS, HumanDataGridworld, OvercookedGridworld
 
 
 def clone_script():

@@ -11,7 +11,7 @@ from gymnasium.utils.env_checker import check_env
 
 import wrappers
 from wrappers.overcooked import LAYOUT_NAMES, OvercookedGame
-from wrappers.overcooked_env import (
+from wrappers.overcooked.env import (
     DATA_GRIDS,
     LAYOUTS,
     HumanDataGridworld,
@@ -204,7 +204,7 @@ def test_walking_distances_featurise_like_the_package_motion_planner(layout, cou
 
 def test_bad_settings_are_named():
     with pytest.raises(ValueError, match=r"Unknown Overcooked layout 'kitchen'.*cramped_room"):
-        wrappers.overcooked.make_overcooked("kitchen", partner="random")
+        wrappers.SingleAIEnv(game="overcooked", layout="kitchen", partner="random")
     with pytest.raises(ValueError, match=r"Unknown Overcooked layout 'kitchen'.*random3"):
         OvercookedParallelEnv("kitchen")
     with pytest.raises(ValueError, match=r"Unknown Overcooked observation 'pixels'.*featurized"):

@@ -17,8 +17,8 @@ from stable_baselines3 import PPO
 
 from sb3_rlhg import HRE
 from wrappers import PolicyPartner
-from wrappers.partners import KAZ_ATTACK, KAZ_NONE, KAZ_TURN_CCW, KAZ_TURN_CW
-from wrappers.recording import load_demonstrations
+from wrappers.demos.recording import load_demonstrations
+from wrappers.partners.scripted import KAZ_ATTACK, KAZ_NONE, KAZ_TURN_CCW, KAZ_TURN_CW
 
 ROOT = Path(__file__).resolve().parents[1]
 HEADLESS = {"SDL_VIDEODRIVER": "dummy", "SDL_AUDIODRIVER": "dummy", "PYGAME_HIDE_SUPPORT_PROMPT": "1"}

@@ -84,8 +84,7 @@ def _agent(seeds, task, human):
 
 
 def test_ratio_table_pairs_seeds_and_checks_the_targets():
-    sys.path.insert(0, str(ROOT / "scripts"))
-    import study_report
+    from sb3_rlhg.study import report as study_report
 
     agents = {
         "ppo_pretrained": _agent([0, 1], [10.0, 20.0], [2.0, 4.0]),
@@ -101,8 +100,7 @@ def test_ratio_table_pairs_seeds_and_checks_the_targets():
 
 
 def test_progress_drops_the_stage_one_rows(tmp_path):
-    sys.path.insert(0, str(ROOT / "scripts"))
-    import study_report
+    from sb3_rlhg.study import report as study_report
 
     run = tmp_path / "rlhg" / "env_1"
     run.mkdir(parents=True)
@@ -115,8 +113,7 @@ def test_progress_drops_the_stage_one_rows(tmp_path):
 
 
 def test_headroom_teammates_play_the_ai_seat():
-    sys.path.insert(0, str(ROOT / "scripts"))
-    import diagnose_headroom
+    from sb3_rlhg.study.diagnostics import headroom as diagnose_headroom
 
     idle = diagnose_headroom.play("Tag", "idle", "novice", episodes=8, seed=0)
     # An idle predator tags only when the fleeing prey runs into it: nearly every team tag is the human's.
@@ -128,8 +125,7 @@ def test_headroom_teammates_play_the_ai_seat():
 
 
 def test_headroom_on_kaz_reads_the_archer_rows():
-    sys.path.insert(0, str(ROOT / "scripts"))
-    import diagnose_headroom
+    from sb3_rlhg.study.diagnostics import headroom as diagnose_headroom
 
     idle = diagnose_headroom.play("KAZ", "idle", "novice", episodes=2, seed=0)
     assert idle["task_mean"] == idle["human_mean"]  # an archer that never shoots kills nothing
@@ -138,8 +134,7 @@ def test_headroom_on_kaz_reads_the_archer_rows():
 
 
 def test_episode_table_pools_seeds_and_relates_length_to_the_human(tmp_path):
-    sys.path.insert(0, str(ROOT / "scripts"))
-    import study_report
+    from sb3_rlhg.study import report as study_report
 
     for seed, lengths in ((0, [100, 300]), (1, [200, 400])):
         folder = tmp_path / "KAZ" / f"seed{seed}" / "rlhg"
@@ -158,14 +153,13 @@ def test_episode_table_pools_seeds_and_relates_length_to_the_human(tmp_path):
 def test_iqm_ci_is_reproducible_and_leaves_the_global_rng_alone():
     import numpy as np
 
-    sys.path.insert(0, str(ROOT / "scripts"))
-    import study
+    from sb3_rlhg.study.summary import iqm_with_ci
 
     per_seed = np.array([18.96, 20.02, 20.24, 25.1, 20.72])
     np.random.seed(5)
     expected_next = np.random.rand()
     np.random.seed(5)
-    first, second = study.iqm_with_ci(per_seed, reps=500), study.iqm_with_ci(per_seed, reps=500)
+    first, second = iqm_with_ci(per_seed, reps=500), iqm_with_ci(per_seed, reps=500)
     assert first == second  # the same runs summarised twice give the same CI
     assert np.random.rand() == expected_next
     iqm, (low, high) = first
@@ -175,8 +169,7 @@ def test_iqm_ci_is_reproducible_and_leaves_the_global_rng_alone():
 def test_find_run_returns_the_studys_own_run_and_names_the_choices():
     import pytest
 
-    sys.path.insert(0, str(ROOT / "scripts"))
-    import study
+    from sb3_rlhg.study import runs as study
 
     rlhg = study.find_run("KAZ", 3, "rlhg")
     assert (rlhg.algo, rlhg.seed, rlhg.params["beta"], rlhg.env_kwargs["filler"]) == ("rlhg", 3, 0.8, "pretrained")

@@ -3,7 +3,7 @@ SuperSuit 3.11's vec env against SB3 2.9's VecEnv contract, and our adapter.
 
 Each gap has a test that first asserts the broken behaviour of plain SuperSuit (so the test documents
 it, and fails when SuperSuit fixes it: then the workaround can go) and then the right behaviour
-of ``wrappers.vec.make_vec_env`` / ``wrappers.supersuit_adapter``.
+of ``wrappers.vec.make_vec_env`` / ``wrappers.vec.supersuit_adapter``.
 """
 
 from pathlib import Path
@@ -22,13 +22,13 @@ from stable_baselines3.common.running_mean_std import RunningMeanStd
 from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 from supersuit.vector import ProcConcatVec
 
-from wrappers.supersuit_adapter import (
+from wrappers.vec import make_vec_env
+from wrappers.vec.supersuit_adapter import (
     CorrectedBlackDeath,
     FinalInfoMarkovVectorEnv,
     SB3VecEnvAdapter,
     corrected_black_death_v0,
 )
-from wrappers.vec import make_vec_env
 
 HUMAN_GOALS = 2
 

@@ -10,7 +10,7 @@ import pytest
 from helpers import SpacesEnv
 
 from wrappers import PolicyPartner, embed_partner, make_game
-from wrappers.partners import MPE_RIGHT
+from wrappers.partners.scripted import MPE_RIGHT
 
 
 class CountingPartner:

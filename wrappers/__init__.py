@@ -5,16 +5,17 @@
 - :mod:`wrappers.embed`: ``embed_partner`` -> a PettingZoo ParallelEnv over the AI seats.
 - :mod:`wrappers.single`: the single-AI gymnasium view, registered on import as
   ``rlhg/KAZ-v0``, ``rlhg/Tag-v0``, ``rlhg/Spread-v0``.
-- :mod:`wrappers.recording`: ``DemoRecorder`` records the human's seat into demonstration files.
-- :mod:`wrappers.cloning`: behaviour cloning of demonstrations into a zip ``PolicyPartner.load`` reads.
+- :mod:`wrappers.demos.recording`: ``DemoRecorder`` records the human's seat into demonstration files.
+- :mod:`wrappers.demos.cloning`: behaviour cloning of demonstrations into a zip ``PolicyPartner.load`` reads.
 - :mod:`wrappers.overcooked`: ``OvercookedGame`` (overcooked-ai, the layouts of Carroll et al.'s human data),
-  registered as ``rlhg/Overcooked-<layout>-v0``; :mod:`wrappers.overcooked_data` turns the human trials
+  registered as ``rlhg/Overcooked-<layout>-v0``; :mod:`wrappers.overcooked.data` turns the human trials
   into demonstrations.
-- :mod:`wrappers.keyboard`: ``KeyboardPartner``, a person in the seat (``scripts/play.py``).
+- :mod:`wrappers.partners.keyboard`: ``KeyboardPartner``, a person in the seat (``scripts/play.py``).
 """
 
 from wrappers.embed import PartnerEmbeddedEnv, embed_partner
-from wrappers.games import GAMES, Game, KAZGame, SpreadGame, TagGame, make_game
+from wrappers.games import Game, KAZGame, SpreadGame, TagGame
+from wrappers.gate import AdaptiveTaskGate
 from wrappers.overcooked import OvercookedGame
 from wrappers.partners import (
     SKILLS,
@@ -26,12 +27,14 @@ from wrappers.partners import (
     SpreadGoerPartner,
     TagChaserPartner,
 )
-from wrappers.single import ENV_IDS, SingleAIEnv, register_envs
+from wrappers.registration import ENV_IDS, GAMES, make_game, register_envs
+from wrappers.single import SingleAIEnv
 
 register_envs()
 
 __all__ = [
     "ENV_IDS",
+    "AdaptiveTaskGate",
     "GAMES",
     "SKILLS",
     "Game",

@@ -12,7 +12,6 @@ import gymnasium as gym
 import numpy as np
 
 from wrappers.embed import PartnerEmbeddedEnv, embed_partner
-from wrappers.overcooked import OVERCOOKED_ENV_IDS
 
 
 class SingleAIEnv(gym.Env):
@@ -111,34 +110,3 @@ class SingleAIEnv(gym.Env):
     def close(self) -> None:
         """Close the underlying game."""
         self.embedded.close()
-
-
-def make_kaz(**kwargs: Any) -> SingleAIEnv:
-    """``rlhg/KAZ-v0``: KAZ with 2 archers, the human is ``archer_0``."""
-    return SingleAIEnv(game="kaz", **kwargs)
-
-
-def make_tag(**kwargs: Any) -> SingleAIEnv:
-    """``rlhg/Tag-v0``: simple_tag with 2 predators (human ``adversary_0``) and a scripted prey."""
-    return SingleAIEnv(game="tag", **kwargs)
-
-
-def make_spread(**kwargs: Any) -> SingleAIEnv:
-    """``rlhg/Spread-v0``: simple_spread with N=2 (human ``agent_0``)."""
-    return SingleAIEnv(game="spread", **kwargs)
-
-
-ENV_IDS = {
-    "rlhg/KAZ-v0": "wrappers.single:make_kaz",
-    "rlhg/Tag-v0": "wrappers.single:make_tag",
-    "rlhg/Spread-v0": "wrappers.single:make_spread",
-    **OVERCOOKED_ENV_IDS,  # rlhg/Overcooked-<layout>-v0 (wrappers.overcooked)
-}
-
-
-def register_envs() -> None:
-    """Register the single-AI envs with gymnasium (idempotent)."""
-    for env_id, entry_point in ENV_IDS.items():
-        if env_id not in gym.registry:
-            # no max_episode_steps: the games truncate themselves (max_cycles) and report it
-            gym.register(id=env_id, entry_point=entry_point, disable_env_checker=False)

@@ -44,7 +44,7 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
-from wrappers.atomic import atomic_open
+from sb3_rlhg.files import atomic_open
 
 FORMAT_NAME = "sb3-rlhg-demonstrations"
 FORMAT_VERSION = 1

@@ -7,10 +7,10 @@ per worker and layout, 76 in all, ~1,200 steps each.
 
 - :func:`load_trials` reads a split into :class:`Trial` objects;
 - :func:`replay_trial` plays a trial's joint actions through
-  :class:`~wrappers.overcooked_env.OvercookedParallelEnv` from the layout's start state and compares
+  :class:`~wrappers.overcooked.env.OvercookedParallelEnv` from the layout's start state and compares
   every state with the recorded one (and the soups with the data's score);
 - :func:`trials_to_demonstrations` turns trials into demonstrations in the format of
-  :mod:`wrappers.recording` (version 1), one set per player seat, which :mod:`wrappers.cloning` clones;
+  :mod:`wrappers.demos.recording` (version 1), one set per player seat, which :mod:`wrappers.demos.cloning` clones;
   :func:`pool_seats` joins the two seats' sets (the observations are player-centric, so a clone of
   both seats plays either, as Carroll et al.'s BC does).
 """
@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from wrappers.recording import ARRAY_KEYS, FORMAT_NAME, FORMAT_VERSION, Demonstrations, describe_spaces
+from wrappers.demos.recording import ARRAY_KEYS, FORMAT_NAME, FORMAT_VERSION, Demonstrations, describe_spaces
 
 SPLITS = ("train", "test")
 _COLUMNS = ("layout_name", "workerid_num", "cur_gameloop", "state", "joint_action", "next_state", "reward", "score")
@@ -44,7 +44,7 @@ def human_data_path(split: str = "train") -> Path:
     """
     if split not in SPLITS:
         raise ValueError(f"Unknown split {split!r} of the Overcooked human data: expected one of {list(SPLITS)}")
-    from wrappers.overcooked_env import overcooked_package_dir
+    from wrappers.overcooked.env import overcooked_package_dir
 
     return overcooked_package_dir() / "data" / "human_data" / f"clean_{split}_trials.pickle"
 
@@ -131,8 +131,8 @@ def load_trials(
     :raises HumanDataError: unreadable file, not the trials' columns
     :raises ValueError: unknown split or layout
     """
-    from wrappers.overcooked import LAYOUT_NAMES
-    from wrappers.overcooked_env import action_index
+    from wrappers.overcooked.env import action_index
+    from wrappers.overcooked.game import LAYOUT_NAMES
 
     if layout is not None and layout not in LAYOUT_NAMES:
         raise ValueError(f"Unknown Overcooked layout {layout!r}: expected one of {list(LAYOUT_NAMES)}")
@@ -197,7 +197,7 @@ class ReplayResult:
     @property
     def exact(self) -> bool:
         """Every state, the start state and every reward as recorded, and the data's score."""
-        from wrappers.overcooked_env import DATA_SOUP_VALUE
+        from wrappers.overcooked.env import DATA_SOUP_VALUE
 
         return (
             self.start_equal
@@ -213,11 +213,11 @@ def replay_trial(trial: Trial, observation: str | None = None, resync: bool = Tr
     :param trial: the trial
     :param observation: also collect both seats' observations (``"featurized"`` or ``"lossless"``)
     :param resync: after a mismatch, continue from the recorded state (so one divergence is counted once)
-    :param env_kwargs: further :class:`~wrappers.overcooked_env.OvercookedParallelEnv` settings
+    :param env_kwargs: further :class:`~wrappers.overcooked.env.OvercookedParallelEnv` settings
     :return: the comparison (and observations / human rewards per seat)
     """
-    from wrappers.overcooked import human_goals
-    from wrappers.overcooked_env import DATA_SOUP_VALUE, SEATS, OvercookedParallelEnv, legacy_state
+    from wrappers.overcooked.env import DATA_SOUP_VALUE, SEATS, OvercookedParallelEnv, legacy_state
+    from wrappers.overcooked.game import human_goals
 
     # the horizon is the trial's length: the lossless encoding's "urgency" layer marks its last 40 steps
     env = OvercookedParallelEnv(trial.layout, horizon=trial.n_steps, observation=observation or "featurized", **env_kwargs)
@@ -268,7 +268,7 @@ def trials_to_demonstrations(
     max_cycles: int = 400,
     **env_kwargs: Any,
 ) -> dict[str, Demonstrations]:
-    """Demonstrations (the :mod:`wrappers.recording` format) of each seat in the trials, one episode per trial.
+    """Demonstrations (the :mod:`wrappers.demos.recording` format) of each seat in the trials, one episode per trial.
 
     Every trial is replayed (:func:`replay_trial`); its observations are the env's, so a clone sees in
     the env what it was trained on; ``rewards`` are the team's soups, ``human_rewards`` the seat's
@@ -284,7 +284,7 @@ def trials_to_demonstrations(
     :return: ``{seat: Demonstrations}``
     :raises HumanDataError: no trials, trials of several layouts, or a trial that does not replay
     """
-    from wrappers.overcooked_env import OvercookedParallelEnv
+    from wrappers.overcooked.env import OvercookedParallelEnv
 
     if not trials:
         raise HumanDataError("No trials given: expected the trials of one layout (load_trials(split, layout))")

@@ -1,30 +1,79 @@
 """
-Read SB3 model zips without unpickling anything.
+Files that survive crashes and strangers: atomic writes, and SB3 model zips read without unpickling anything.
 
-An SB3 zip holds the weights in ``*.pth`` files (read with ``torch.load(weights_only=True)``) and the
-hyperparameters in the ``data`` JSON, where objects JSON cannot hold (spaces, schedules, the policy
-class, ``policy_kwargs`` with e.g. ``activation_fn``) are cloudpickled. Unpickling a file from
-elsewhere can run arbitrary code, so here every pickled entry is replaced through SB3's
-``custom_objects`` (``cloudpickle.loads`` is never called) and rebuilt from the readable fields SB3
-writes beside the pickle: spaces from ``_shape``/``n``/``dtype``, constant schedules from their
-``ConstantSchedule(val=...)`` text, the policy class from its name. What exists only as a pickle
-(a custom schedule or policy class, ``policy_kwargs`` with classes or functions) must be passed.
+This module imports nothing else of the project, so both sides use it: the algorithm (``RLHG.from_pretrained``,
+checkpoints) and the game side (``wrappers.PolicyPartner.load``, demonstrations, clones) — see ``docs/architecture.md``.
+
+**Atomic writes** (:func:`atomic_open`, :func:`save_model_atomic`, :func:`write_json_atomic`): the file is written
+beside its target, synced and renamed over it (``os.replace`` is atomic), so a crash never leaves half a file.
+
+**Safe zip reading** (:func:`read_model_zip`, :func:`load_policy`): an SB3 zip holds the weights in ``*.pth`` files
+(read with ``torch.load(weights_only=True)``) and the hyperparameters in the ``data`` JSON, where objects JSON
+cannot hold (spaces, schedules, the policy class, ``policy_kwargs`` with e.g. ``activation_fn``) are cloudpickled.
+Unpickling a file from elsewhere can run arbitrary code, so every pickled entry is replaced through SB3's
+``custom_objects`` (``cloudpickle.loads`` is never called) and rebuilt from the readable fields SB3 writes beside
+the pickle: spaces from ``_shape``/``n``/``dtype``, constant schedules from their ``ConstantSchedule(val=...)``
+text, the policy class from its name. What exists only as a pickle (a custom schedule or policy class,
+``policy_kwargs`` with classes or functions) must be passed.
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import re
+import tempfile
 import zipfile
+from collections.abc import Iterator
 from dataclasses import dataclass
-from typing import Any
+from pathlib import Path
+from typing import IO, Any
 
 import numpy as np
 import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.policies import ActorCriticCnnPolicy, ActorCriticPolicy, MultiInputActorCriticPolicy
 from stable_baselines3.common.save_util import load_from_zip_file
+
+
+@contextlib.contextmanager
+def atomic_open(path: str | os.PathLike[str], mode: str = "wb") -> Iterator[IO[Any]]:
+    """
+    Open a temporary file beside ``path`` for writing; on success it is synced and renamed over
+    ``path``, on any error it is removed and ``path`` is left as it was.
+
+    :param path: the file to write
+    :param mode: ``"wb"`` or ``"w"``
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, mode) as file:
+            yield file
+            file.flush()
+            os.fsync(file.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def write_json_atomic(path: str | os.PathLike[str], payload: Any) -> None:
+    """Write ``payload`` as indented JSON to ``path``, atomically."""
+    with atomic_open(path, "w") as file:
+        json.dump(payload, file, indent=2)
+
+
+def save_model_atomic(model: Any, path: str | os.PathLike[str]) -> Path:
+    """``model.save`` to ``path`` (``.zip`` added), atomically; returns the path written."""
+    path = Path(path).with_suffix(".zip")
+    with atomic_open(path, "wb") as file:
+        model.save(file)
+    return path
+
 
 #: Policy classes a zip's ``policy_class`` may name (read from the readable text of its pickle).
 KNOWN_POLICY_CLASSES: dict[str, type[ActorCriticPolicy]] = {

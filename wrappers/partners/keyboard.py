@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from wrappers.partners import (
+from wrappers.partners.scripted import (
     KAZ_ATTACK,
     KAZ_BACKWARD,
     KAZ_FORWARD,

@@ -8,7 +8,7 @@ from stable_baselines3.common.vec_env import VecEnv, VecMonitor
 from supersuit import pad_action_space_v0, pad_observations_v0
 from supersuit.vector import ConcatVecEnv
 
-from wrappers.supersuit_adapter import FinalInfoMarkovVectorEnv, SB3VecEnvAdapter, corrected_black_death_v0
+from wrappers.vec.supersuit_adapter import FinalInfoMarkovVectorEnv, SB3VecEnvAdapter, corrected_black_death_v0
 
 
 def spaces_differ(env: ParallelEnv, space_fn: Callable[[Any], Any]) -> bool:
@@ -33,7 +33,7 @@ def make_vec_env(
     Create ``n_envs`` copies of a PettingZoo ParallelEnv as one SB3 ``VecEnv`` with one slot per agent
     (``n_envs * len(possible_agents)`` slots; slot ``i`` is agent ``i % n_agents`` of copy
     ``i // n_agents``), through SuperSuit's padding and ``MarkovVectorEnv``/``ConcatVecEnv`` and
-    :class:`~wrappers.supersuit_adapter.SB3VecEnvAdapter`, which makes it honour SB3's contract
+    :class:`~wrappers.vec.supersuit_adapter.SB3VecEnvAdapter`, which makes it honour SB3's contract
     (seeding, boolean dones, ``TimeLimit.truncated``, ``terminal_observation``, final-step infos such
     as ``human_reward`` kept, ``get_attr``/``env_method``...).
 
@@ -46,7 +46,7 @@ def make_vec_env(
     :param n_envs: number of copies of the game
     :param seed: seed for the first reset (copy ``c`` gets ``seed + c * n_agents``); None for random
     :param env_kwargs: keyword arguments for ``parallel_env_fn``
-    :param black_death: wrap each copy in :func:`~wrappers.supersuit_adapter.corrected_black_death_v0`,
+    :param black_death: wrap each copy in :func:`~wrappers.vec.supersuit_adapter.corrected_black_death_v0`,
         needed when agents can leave before the episode ends (e.g. KAZ, where zombies kill them)
     :param pad_observations: pad observations to a common space with SuperSuit's ``pad_observations_v0``;
         None pads only if the agents' observation spaces differ (e.g. ``simple_tag``)
@@ -54,13 +54,13 @@ def make_vec_env(
     :param monitor: wrap the result in SB3's ``VecMonitor`` (episode returns and lengths per slot)
     :param monitor_kwargs: keyword arguments for ``VecMonitor`` (``filename``, ``info_keywords``)
     :param num_cpus: only 0 or 1 (in-process) is supported; SuperSuit's multiprocessing breaks the
-        VecEnv contract (see :mod:`wrappers.supersuit_adapter`)
+        VecEnv contract (see :mod:`wrappers.vec.supersuit_adapter`)
     :return: the vectorized environment
     """
     if num_cpus > 1:
         raise ValueError(
             f"num_cpus={num_cpus}: SuperSuit's multiprocessing vec env is not supported (its seeds collide between "
-            "processes, its infos are malformed and its close() fails, see wrappers/supersuit_adapter.py). "
+            "processes, its infos are malformed and its close() fails, see wrappers/vec/supersuit_adapter.py). "
             "Use num_cpus=0, and run several training processes to use more cores."
         )
     if n_envs < 1:

@@ -4,7 +4,7 @@
 ``coordination_ring``, ``random0`` = forced_coordination, ``random3``): two cooks; the human is
 ``player_0`` by default (either seat can be the human). Human goals (``human_reward``, shape (2,)):
 soups the human delivered, onions the human put in pots; task reward: soups the team delivered
-(plus the optional shaped reward, see :class:`wrappers.overcooked_env.OvercookedParallelEnv`).
+(plus the optional shaped reward, see :class:`wrappers.overcooked.env.OvercookedParallelEnv`).
 
 There are no scripted Overcooked partners (only ``"random"``): the partner is a behaviour clone of the
 human trials, made by ``scripts/clone_overcooked_humans.py`` following Carroll et al.: ``BC`` from the
@@ -25,8 +25,8 @@ from typing import Any
 import numpy as np
 from pettingzoo.utils.env import ParallelEnv
 
-from wrappers.games import GAMES, Game, TaskReward
-from wrappers.partners import Skill
+from wrappers.games.base import Game, TaskReward
+from wrappers.partners.scripted import Skill
 
 #: the human data's layouts (``random0`` is the package's forced_coordination)
 LAYOUT_NAMES = ("cramped_room", "asymmetric_advantages", "coordination_ring", "random0", "random3")
@@ -55,7 +55,7 @@ class OvercookedGame(Game):
     :param reward_shaping: weight of the package's shaped rewards in the task reward (0: soups only);
         can be changed between episodes (:attr:`reward_shaping`) to anneal it
     :param counter_goals: let the featurisation see objects on counters (off in the package's own env)
-    :param env: an already built :class:`wrappers.overcooked_env.OvercookedParallelEnv` to use
+    :param env: an already built :class:`wrappers.overcooked.env.OvercookedParallelEnv` to use
     :param render_mode: ``None`` or ``"ansi"``
     """
 
@@ -85,7 +85,7 @@ class OvercookedGame(Game):
         self._seat_index = {seat: i for i, seat in enumerate(self.env.possible_agents)}
 
     def make_env(self) -> ParallelEnv:
-        from wrappers.overcooked_env import OvercookedParallelEnv  # imports overcooked-ai
+        from wrappers.overcooked.env import OvercookedParallelEnv  # imports overcooked-ai
 
         return OvercookedParallelEnv(horizon=self.max_cycles, render_mode=self.render_mode, **self.settings)
 
@@ -112,49 +112,6 @@ class OvercookedGame(Game):
             f"Overcooked has no scripted {level!r} partner: expected 'random' or a partner object, e.g. "
             "wrappers.PolicyPartner.load('bc.zip') made by scripts/clone_overcooked_humans.py"
         )
-
-
-GAMES["overcooked"] = OvercookedGame
-
-
-def make_overcooked(layout: str, **kwargs: Any) -> Any:
-    """The single-AI gymnasium env of Overcooked ``layout`` (what ``rlhg/Overcooked-<layout>-v0`` makes).
-
-    :param layout: one of :data:`LAYOUT_NAMES`
-    :param kwargs: :class:`wrappers.single.SingleAIEnv` arguments (``partner``, ``beta``, ...) and
-        :class:`OvercookedGame` settings (``max_cycles``, ``observation``, ``reward_shaping``, ...)
-    """
-    from wrappers.single import SingleAIEnv
-
-    return SingleAIEnv(game="overcooked", layout=layout, **kwargs)
-
-
-def make_cramped_room(**kwargs: Any) -> Any:
-    """``rlhg/Overcooked-cramped_room-v0``."""
-    return make_overcooked("cramped_room", **kwargs)
-
-
-def make_asymmetric_advantages(**kwargs: Any) -> Any:
-    """``rlhg/Overcooked-asymmetric_advantages-v0``."""
-    return make_overcooked("asymmetric_advantages", **kwargs)
-
-
-def make_coordination_ring(**kwargs: Any) -> Any:
-    """``rlhg/Overcooked-coordination_ring-v0``."""
-    return make_overcooked("coordination_ring", **kwargs)
-
-
-def make_random0(**kwargs: Any) -> Any:
-    """``rlhg/Overcooked-random0-v0`` (the package's forced_coordination)."""
-    return make_overcooked("random0", **kwargs)
-
-
-def make_random3(**kwargs: Any) -> Any:
-    """``rlhg/Overcooked-random3-v0`` (built from the human data's grid)."""
-    return make_overcooked("random3", **kwargs)
-
-
-OVERCOOKED_ENV_IDS = {f"rlhg/Overcooked-{layout}-v0": f"wrappers.overcooked:make_{layout}" for layout in LAYOUT_NAMES}
 
 
 def play_pair(

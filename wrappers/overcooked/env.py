@@ -9,7 +9,7 @@ Coordination") were recorded in, where a pot starts cooking by itself when its t
   interact on a pot never starts it (1.1.0 starts any pot with >= 1 ingredient that way);
 - :meth:`HumanDataGridworld.resolve_interacts` starts every full, idle pot after the interacts.
 
-With both, the MDP replays every recorded trial step for step (see :mod:`wrappers.overcooked_data`).
+With both, the MDP replays every recorded trial step for step (see :mod:`wrappers.overcooked.data`).
 
 Importing: the package's ``overcooked_ai_py/__init__.py`` imports ``gym`` (to register a gym env) and
 its ``overcooked_env.py`` / planners use ``np.Inf`` (removed in NumPy 2). We only need

@@ -1,0 +1,235 @@
+"""The study's runs: per game its settings, the runs of a seed, how each is trained (a zoo CLI run in its own
+folder, resumable) and evaluated."""
+
+import json
+import pathlib
+import shutil
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+
+from sb3_rlhg.files import write_json_atomic
+
+#: the checkout: the study runs the zoo CLI there, with its zoo_configs/, and publishes to its results/ and docs/
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+
+#: Per game: the gymnasium id, the step budgets (pretraining, extra steps for every continuation, Stage I),
+#: the partner the agents train with, the partners they are evaluated with, and the headline evaluation partner.
+SCRIPTED = {"train": {"partner": "novice"}, "eval": {"novice": {"partner": "novice"}, "expert": {"partner": "expert"}}}
+CLONES = "runs/overcooked_clones"  # scripts/clone_overcooked_humans.py writes <layout>/bc.zip and h_proxy.zip here
+
+
+def _overcooked(layout: str) -> dict:
+    clone = {"partner_deterministic": False}  # behaviour-cloned humans sample their actions
+    return {
+        "env": f"rlhg/Overcooked-{layout}-v0",
+        # Smaller budgets than KAZ/Tag: Overcooked steps at ~970/s here (the BC partner is an MLP forward per step),
+        # and two layouts x 5 seeds had to fit beside the KAZ/Tag study on 2 cores in one session.
+        "pretrain": 250_000,
+        "extra": 100_000,
+        "stage1": 20_000,
+        "layout": layout,
+        # Carroll et al.'s protocol: train with BC (cloned from the train trials), evaluate with H_proxy (test trials).
+        "train": {"partner": f"{CLONES}/{layout}/bc.zip", **clone, "reward_shaping": 1.0},
+        "eval": {"H_proxy": {"partner": f"{CLONES}/{layout}/h_proxy.zip", **clone}},
+        # Stochastic agents, as Carroll et al. evaluate: an argmax policy gets stuck in Overcooked (PPO from the BC
+        # clone, 62k steps: 3.75 soups with H_proxy deterministic against 5.08 sampled, 12 episodes each).
+        "eval_deterministic": False,
+        "headline": "H_proxy",
+    }
+
+
+GAMES = {
+    "KAZ": {
+        "env": "rlhg/KAZ-v0",
+        "pretrain": 300_000,
+        "extra": 150_000,
+        "stage1": 30_000,
+        **SCRIPTED,
+        # Sampled actions: argmax misleads on KAZ (seed 0's PPO continued: 12.9 task by argmax against 28.0 sampled
+        # and 26-32 on its training curve; results/eval_mode_KAZ.json). The argmax files are kept as _argmax.json.
+        "eval_deterministic": False,
+        "headline": "novice",
+    },
+    "Tag": {"env": "rlhg/Tag-v0", "pretrain": 300_000, "extra": 150_000, "stage1": 30_000, **SCRIPTED, "headline": "novice"},
+    "Overcooked-cramped_room": _overcooked("cramped_room"),
+    "Overcooked-coordination_ring": _overcooked("coordination_ring"),
+}
+AGENTS = ("ppo_pretrained", "ppo_continued", "hre", "rlhg")
+
+
+def evaluates_by_argmax(game: str) -> bool:
+    """Whether the study evaluates ``game``'s agents with argmax actions (else they sample)."""
+    return GAMES[game].get("eval_deterministic", True)
+
+
+@dataclass
+class Run:
+    """One zoo CLI training run of the study."""
+
+    game: str
+    seed: int
+    name: str  # ppo_pretrained, ppo_continued, hre, rlhg, or an ablation name
+    algo: str
+    params: dict[str, object] = field(default_factory=dict)  # -params overrides
+    env_kwargs: dict[str, object] = field(default_factory=dict)
+    start_from_pretrained: bool = False  # -i (ppo) or pretrained_agent (rlhg / hre)
+
+    def folder(self, out: pathlib.Path) -> pathlib.Path:
+        return out / self.game / f"seed{self.seed}" / self.name
+
+
+def runs_for(game: str, seed: int, ablations: bool, diagnostics: bool = False) -> list[Run]:
+    """
+    The study's runs for one game and seed; the pretraining run comes first. ``ablations`` adds the
+    ablation runs, ``diagnostics`` the runs that test a finding on every seed (the ablation game's).
+    """
+    # V_phi, V_omega and V_H fit well at lr 1e-3 (Stage I with 10 epochs): measured on CoinShare, where V_phi's
+    # explained variance rose from 0.16-0.32 (lr 3e-4, 4 epochs) to 0.83-0.87. HRE gets the same human learning rate.
+    human = {"human_learning_rate": 1e-3}
+    stage1 = {"primitive_value_epochs": 10}
+    novice = dict(GAMES[game]["train"])  # the training partner (the novice, or Overcooked's BC clone)
+    gated = {**novice, "filler": "pretrained"}  # agent-only episodes: the frozen pi_0 plays the seat
+    runs = [
+        Run(game, seed, "ppo_pretrained", "ppo", env_kwargs=novice),
+        Run(game, seed, "ppo_continued", "ppo", env_kwargs=novice, start_from_pretrained=True),
+        Run(game, seed, "hre", "hre", params={"beta": 0.8, **human}, env_kwargs=gated, start_from_pretrained=True),
+        Run(game, seed, "rlhg", "rlhg", {"beta": 0.8, **human, **stage1}, env_kwargs=gated, start_from_pretrained=True),
+    ]
+    if ablations:
+        runs += [
+            Run(
+                game,
+                seed,
+                "rlhg_positive_gain",
+                "rlhg",
+                {"beta": 0.8, "human_advantage": "positive_gain", **human, **stage1},
+                gated,
+                True,
+            ),
+            *[
+                Run(game, seed, f"rlhg_alpha{a}", "rlhg", {"beta": 0.8, "alpha": float(a), **human, **stage1}, gated, True)
+                for a in (0, 1, 4)
+            ],
+            Run(game, seed, "rlhg_beta1", "rlhg", {"beta": 1.0, **human, **stage1}, novice, True),
+        ]
+    if diagnostics:
+        # V_H warm-started from V_phi after Stage I (a diagnosis of the cold-start human critic, see docs/results.md)
+        warm = {"beta": 0.8, "warm_start_human_critic": True, **human, **stage1}
+        runs.append(Run(game, seed, "rlhg_warm", "rlhg", warm, gated, True))
+    return runs
+
+
+def find_run(game: str, seed: int, name: str) -> Run:
+    """The study's run ``name`` of ``game`` and ``seed`` (with its algorithm, params and env kwargs), for the diagnostics."""
+    for run in runs_for(game, seed, ablations=True, diagnostics=True):
+        if run.name == name:
+            return run
+    raise ValueError(f"the study has no run {name!r}; expected one of {[r.name for r in runs_for(game, seed, True, True)]}")
+
+
+def has_ablations(game: str, seed: int, ablations_on: str | None, ablation_seeds: list[int] | None) -> bool:
+    """Whether ``seed`` of ``game`` gets the ablation runs (the ablation game; all seeds unless listed)."""
+    return game == ablations_on and (ablation_seeds is None or seed in ablation_seeds)
+
+
+def _cli_value(value: object) -> str:
+    return f"'{value}'" if isinstance(value, str) else repr(value)
+
+
+def final_zip(run: Run, out: pathlib.Path) -> pathlib.Path:
+    env_id = GAMES[run.game]["env"]
+    return run.folder(out) / run.algo / f"{env_id.replace('/', '-')}_1" / f"{env_id.replace('/', '-')}.zip"
+
+
+def command(run: Run, out: pathlib.Path, scale: float) -> list[str]:
+    budgets = GAMES[run.game]
+    steps = budgets["pretrain"] if run.name == "ppo_pretrained" else budgets["extra"]
+    conf = ROOT / "zoo_configs" / f"{run.algo}.yml"
+    cmd = [sys.executable, "-m", "sb3_rlhg.train", "--algo", run.algo, "--env", budgets["env"], "-conf", str(conf)]
+    cmd += ["-n", str(max(int(steps * scale), 1)), "-f", str(run.folder(out)), "--seed", str(run.seed), "--num-threads", "1"]
+    cmd += ["--eval-freq", "-1", "--progress"] if sys.stdout.isatty() else ["--eval-freq", "-1"]
+    params = dict(run.params)
+    pretrained = final_zip(Run(run.game, run.seed, "ppo_pretrained", "ppo"), out)
+    if run.start_from_pretrained and run.algo == "ppo":
+        cmd += ["-i", str(pretrained)]
+    elif run.start_from_pretrained:
+        params["pretrained_agent"] = str(pretrained)
+        if run.algo == "rlhg":
+            params["primitive_value_timesteps"] = max(int(budgets["stage1"] * scale), 1)
+    if params:
+        cmd += ["-params", *[f"{key}:{_cli_value(value)}" for key, value in params.items()]]
+    if run.env_kwargs:
+        cmd += ["--env-kwargs", *[f"{key}:{_cli_value(value)}" for key, value in run.env_kwargs.items()]]
+    return cmd
+
+
+def train(run: Run, out: pathlib.Path, scale: float) -> None:
+    folder = run.folder(out)
+    if (folder / "DONE.json").exists():
+        return
+    if folder.exists():  # killed half-way: start the run again from nothing
+        shutil.rmtree(folder)
+    folder.mkdir(parents=True)
+    cmd = command(run, out, scale)
+    print(f"[{time.strftime('%H:%M:%S')}] {run.game} seed {run.seed} {run.name}: {' '.join(cmd[1:])}", flush=True)
+    start = time.time()
+    with open(folder / "train.log", "w") as log:
+        result = subprocess.run(cmd, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT)
+    if result.returncode != 0 or not final_zip(run, out).exists():
+        raise RuntimeError(f"run {folder} failed (exit {result.returncode}); see {folder / 'train.log'}")
+    write_json_atomic(
+        folder / "DONE.json", {"command": cmd, "seconds": round(time.time() - start), "zip": str(final_zip(run, out))}
+    )
+
+
+def ensure_clones(game: str) -> None:
+    """Overcooked: build the BC and H_proxy clones of the layout if they are not there yet."""
+    layout = GAMES[game].get("layout")
+    if layout is None or all((ROOT / CLONES / layout / name).exists() for name in ("bc.zip", "h_proxy.zip")):
+        return
+    cmd = [sys.executable, str(ROOT / "scripts" / "clone_overcooked_humans.py"), "--layout", layout, "--out-dir", CLONES]
+    print(f"[{time.strftime('%H:%M:%S')}] {game}: cloning the human trials: {' '.join(cmd[1:])}", flush=True)
+    subprocess.run(cmd, cwd=ROOT, check=True)
+
+
+def evaluate(run: Run, out: pathlib.Path, partner: str, episodes: int, deterministic: bool | None = None) -> dict:
+    """
+    Task and human return of the run's final agent over ``episodes`` human-agent episodes with ``partner``,
+    with the game's evaluation mode (argmax unless ``eval_deterministic`` is False) or, if ``deterministic``
+    says otherwise, the other one (written beside it as ``eval_<partner>_sampled.json`` / ``_argmax.json``).
+    """
+    default = evaluates_by_argmax(run.game)
+    deterministic = default if deterministic is None else deterministic
+    mode = "" if deterministic == default else ("_argmax" if deterministic else "_sampled")
+    path = run.folder(out) / f"eval_{partner}{mode}.json"
+    if path.exists():
+        return json.loads(path.read_text())
+    import gymnasium as gym
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.env_util import make_vec_env
+
+    import wrappers  # noqa: F401  (registers the ids)
+    from sb3_rlhg import HRE, RLHG
+    from sb3_rlhg.evaluation import evaluate_human_gain
+    from sb3_rlhg.zoo import resolve_partners
+
+    algo = {"ppo": PPO, "hre": HRE, "rlhg": RLHG}[run.algo]
+    model = algo.load(final_zip(run, out), device="cpu")
+    env_id = GAMES[run.game]["env"]
+    env_kwargs = resolve_partners(GAMES[run.game]["eval"][partner])
+    probe = gym.make(env_id, **env_kwargs)
+    gate = model.observation_space.shape[0] == probe.observation_space.shape[0] + 1  # trained with the task gate
+    probe.close()
+    env = make_vec_env(env_id, n_envs=4, seed=10_000 + run.seed, env_kwargs={**env_kwargs, "task_gate": gate})
+    returns = evaluate_human_gain(model, env, episodes, deterministic=deterministic)
+    record = {
+        "task": returns.task.tolist(),
+        "human": returns.human.tolist(),
+        "length": returns.length.tolist(),
+        "task_mean": float(returns.task.mean()),
+        "human_mean": float(returns.human.mean()),
+    }
+    write_json_atomic(path, record)
+    return record

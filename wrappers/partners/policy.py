@@ -1,0 +1,111 @@
+"""A Stable-Baselines3 policy in the human's seat, loaded from a zip without unpickling anything."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+
+
+def _flat_dim(space: spaces.Space) -> int:
+    return int(spaces.flatdim(space))
+
+
+class PolicyPartner:
+    """A Stable-Baselines3 policy playing the human's seat (e.g. a frozen copy of a pretrained agent).
+
+    The policy sees the seat's observation flattened to float32; if it was trained with a task gate
+    (see :func:`wrappers.embed.embed_partner`), pass ``gate`` to append that value.
+
+    :param policy: an SB3 ``BasePolicy`` (or a model whose ``.policy`` is one)
+    :param deterministic: use the most likely action instead of sampling (sampling uses the
+        partner's own generator, seeded by ``reset``)
+    :param gate: value appended to the flattened observation (``None``: append nothing)
+    """
+
+    def __init__(self, policy: Any, deterministic: bool = True, gate: float | None = None) -> None:
+        import torch as th  # local: only policy partners need torch
+
+        th.set_num_threads(1)
+        self.policy = getattr(policy, "policy", policy)
+        self.policy.set_training_mode(False)
+        self.deterministic = deterministic
+        self.gate = gate
+        self.observation_space = self.policy.observation_space
+        self.action_space = self.policy.action_space
+        if not isinstance(self.action_space, spaces.Discrete):
+            raise ValueError(
+                f"PolicyPartner needs a Discrete action space (the games' seats are Discrete), got {self.action_space}"
+            )
+        self.name = type(self.policy).__name__
+        self.rng = np.random.default_rng()
+
+    @classmethod
+    def load(
+        cls,
+        path: str,
+        policy_class: type | None = None,
+        policy_kwargs: dict[str, Any] | None = None,
+        deterministic: bool = True,
+        gate: float | None = None,
+    ) -> PolicyPartner:
+        """Load the policy of a saved SB3 model zip without unpickling anything.
+
+        The weights are read with ``torch.load(weights_only=True)`` and every pickled entry of the zip's
+        ``data`` is left unread; the spaces, the policy class and plain ``policy_kwargs`` are rebuilt from
+        their readable fields (:mod:`sb3_rlhg.files`). What exists only as a pickle must be passed:
+        a custom policy class, ``policy_kwargs`` holding classes or functions (``activation_fn``, ...).
+
+        :param path: path of the ``.zip`` written by ``model.save``
+        :param policy_class: the SB3 policy class (default: the one the zip names, else ``ActorCriticPolicy``)
+        :param policy_kwargs: the policy's constructor kwargs; required if the zip pickled them
+        :param deterministic: use the most likely action
+        :param gate: value appended to the flattened observation (``None``: append nothing)
+        :return: the partner
+        """
+        import torch as th
+
+        # the one safe SB3 zip reader, shared with RLHG.from_pretrained
+        from sb3_rlhg.files import load_policy
+
+        th.set_num_threads(1)
+        policy = load_policy(path, policy_class, policy_kwargs)
+        return cls(policy, deterministic=deterministic, gate=gate)
+
+    def reset(self, seed: int | None = None) -> None:
+        """Seed the partner's own action sampler (torch's global RNG is left alone: it is the learner's)."""
+        self.rng = np.random.default_rng(seed)
+
+    def check_spaces(self, seat: str, observation_space: spaces.Space, action_space: spaces.Space) -> None:
+        """Raise ``ValueError`` if the policy's spaces do not fit the seat."""
+        expected = _flat_dim(observation_space) + (0 if self.gate is None else 1)
+        got = self.observation_space.shape
+        if got != (expected,):
+            gate_hint = "" if self.gate is not None else " (a policy trained with a task gate needs gate=0.0 or 1.0)"
+            raise ValueError(
+                f"PolicyPartner observation space {self.observation_space} (shape {got}) does not match seat "
+                f"'{seat}': expected shape ({expected},), the flattened {observation_space}"
+                f"{'' if self.gate is None else ' plus the gate'}{gate_hint}"
+            )
+        if self.action_space != action_space:
+            raise ValueError(
+                f"PolicyPartner action space {self.action_space} does not match seat '{seat}': expected {action_space}"
+            )
+
+    def __call__(self, obs: Any, info: dict[str, Any]) -> int:
+        import torch as th
+
+        flat = np.asarray(obs, dtype=np.float32).reshape(-1)
+        if self.gate is not None:
+            flat = np.append(flat, np.float32(self.gate))
+        if self.deterministic:
+            action, _ = self.policy.predict(flat, deterministic=True)
+            return int(action)
+        obs_tensor, _ = self.policy.obs_to_tensor(flat)
+        with th.no_grad():
+            probs = self.policy.get_distribution(obs_tensor).distribution.probs[0].cpu().numpy().astype(np.float64)
+        return int(self.rng.choice(len(probs), p=probs / probs.sum()))
+
+    def __repr__(self) -> str:
+        return f"PolicyPartner({self.name}, deterministic={self.deterministic}, gate={self.gate})"
