@@ -7,14 +7,73 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+import yaml
 from stable_baselines3 import PPO
 from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.vec_env import VecEnv
 
 from sb3_rlhg.callbacks import LabelledProgressBar
 from sb3_rlhg.evaluation import EpisodeReturns, evaluate_human_gain
 from sb3_rlhg.files import save_model_atomic
 from sb3_rlhg.rlhg import HRE, RLHG
+
+#: Keys of a zoo YAML entry that are not constructor arguments
+_ZOO_KEYS = ("n_envs", "n_timesteps", "policy", "env_kwargs", "primitive_value_timesteps")
+
+
+#: The quickstart's and the learning benchmark's hyperparameters and budgets: zoo YAML files, one per algorithm
+QUICKSTART_CONFIGS = pathlib.Path(__file__).resolve().parents[1] / "zoo_configs" / "quickstart"
+
+
+def games_of(folder: str | os.PathLike[str] = QUICKSTART_CONFIGS) -> dict[str, str]:
+    """Short name -> gymnasium id of every entry of ``folder/ppo.yml`` (``rlhg/Tag-v0`` -> ``Tag``)."""
+    entries = yaml.safe_load((pathlib.Path(folder) / "ppo.yml").read_text()) or {}
+    return {env_id.removeprefix("rlhg/").removesuffix("-v0"): env_id for env_id in entries}
+
+
+def zoo_entry(path: str | os.PathLike[str], env_id: str) -> dict[str, Any]:
+    """The entry ``env_id`` of an rl-zoo3 YAML file (``zoo_configs/...``), as a dict."""
+    entries = yaml.safe_load(pathlib.Path(path).read_text()) or {}
+    if env_id not in entries:
+        raise KeyError(f"{path} has no entry {env_id!r}; it has {sorted(entries)}")
+    return dict(entries[env_id])
+
+
+def pipeline_from_zoo_configs(folder: str | os.PathLike[str], env_id: str) -> dict[str, Any]:
+    """
+    The :func:`pretrain_and_finetune` settings of ``env_id`` from ``folder/{ppo,rlhg,hre}.yml``: the env (``n_envs``,
+    ``env_kwargs``), the steps (PPO's ``n_timesteps``; RLHG's and HRE's, which must agree; RLHG's
+    ``primitive_value_timesteps``) and each algorithm's other keys as its arguments.
+    """
+    entries = {algo: zoo_entry(pathlib.Path(folder) / f"{algo}.yml", env_id) for algo in ("ppo", "rlhg", "hre")}
+    ppo, rlhg, hre = entries["ppo"], entries["rlhg"], entries["hre"]
+    for algo in ("rlhg", "hre"):
+        for key in ("n_envs", "env_kwargs"):
+            if entries[algo].get(key) != ppo.get(key):
+                raise ValueError(
+                    f"{folder}/{algo}.yml {env_id}: {key} must be ppo.yml's ({ppo.get(key)!r}), got {entries[algo].get(key)!r}"
+                )
+    if rlhg["n_timesteps"] != hre["n_timesteps"]:
+        steps = (rlhg["n_timesteps"], hre["n_timesteps"])
+        raise ValueError(f"{folder}: RLHG and HRE must fine-tune for the same n_timesteps, got {steps}")
+    n_envs, env_kwargs = int(ppo.get("n_envs", 1)), dict(ppo.get("env_kwargs") or {})
+
+    def make_env(seed: int) -> VecEnv:
+        return make_vec_env(env_id, n_envs=n_envs, seed=seed, env_kwargs=env_kwargs)
+
+    def arguments(entry: dict[str, Any]) -> dict[str, Any]:
+        return {key: value for key, value in entry.items() if key not in _ZOO_KEYS}
+
+    return {
+        "make_env": make_env,
+        "pretrain_timesteps": int(ppo["n_timesteps"]),
+        "finetune_timesteps": int(rlhg["n_timesteps"]),
+        "primitive_value_timesteps": int(rlhg["primitive_value_timesteps"]),
+        "ppo_kwargs": arguments(ppo),
+        "rlhg_kwargs": arguments(rlhg),
+        "hre_kwargs": arguments(hre),
+    }
 
 
 @dataclass

@@ -28,6 +28,21 @@ HUMAN_ADVANTAGES = ("gain", "positive_gain", "hre")
 Array = TypeVar("Array", np.ndarray, th.Tensor)
 
 
+def weighted_human_reward(human_reward: np.ndarray | float, goal_weights: np.ndarray | None = None) -> np.ndarray:
+    """
+    ``w · r^H``: the human's reward with its K goals weighted, over the last axis (all weights 1 when ``goal_weights``
+    is None). Every human return in the project (training logs, callbacks, evaluation) sums these.
+
+    :param human_reward: ``(..., K)``, or one step's ``info["human_reward"]`` (a float or a ``(K,)`` array)
+    :param goal_weights: ``(K,)``
+    """
+    reward = np.asarray(human_reward)
+    if reward.ndim == 0:
+        reward = reward.reshape(1)
+    weights = np.ones(reward.shape[-1], dtype=reward.dtype) if goal_weights is None else np.asarray(goal_weights)
+    return reward @ weights
+
+
 def lambda_returns(
     rewards: np.ndarray,
     values: np.ndarray,

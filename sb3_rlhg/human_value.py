@@ -1,10 +1,15 @@
 """The human-side networks of RLHG: ``V_φ`` (primitive value), ``V_ω`` (positive gain) and ``V_H`` (human critic)."""
 
+from collections.abc import Iterable
+from typing import Any
+
 import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.preprocessing import get_flattened_obs_dim, preprocess_obs
 from stable_baselines3.common.torch_layers import create_mlp
 from torch import nn
+
+from sb3_rlhg import gain
 
 
 class HumanValueModule(nn.Module):
@@ -103,3 +108,39 @@ class HumanValueModule(nn.Module):
 
     def primitive_parameters(self) -> list[nn.Parameter]:
         return [*self.primitive_trunk.parameters(), *self.primitive_head.parameters()]
+
+    def _step(self, loss: th.Tensor, parameters: Iterable[nn.Parameter], max_grad_norm: float) -> None:
+        self.optimizer.zero_grad()
+        loss.backward()
+        th.nn.utils.clip_grad_norm_(parameters, max_grad_norm)
+        self.optimizer.step()
+
+    def fit_primitive_value(self, batches: Iterable[Any], max_grad_norm: float) -> list[float]:
+        """Stage I: one optimiser step of ``L_phi`` (:func:`sb3_rlhg.gain.human_value_loss`) per batch; the losses."""
+        self.train()
+        losses = []
+        for batch in batches:
+            loss = gain.human_value_loss(self.primitive_value(batch.observations), batch.human_returns, batch.human_present)
+            self._step(loss, self.primitive_parameters(), max_grad_norm)
+            losses.append(loss.item())
+        self.eval()
+        return losses
+
+    def fit_critics(self, batches: Iterable[Any], with_gain: bool, max_grad_norm: float) -> tuple[list[float], list[float]]:
+        """
+        Stage II: one optimiser step per batch of ``V_H``'s loss, plus ``L_omega`` (:func:`sb3_rlhg.gain.gain_value_loss`)
+        when ``with_gain``; ``V_phi`` gets no gradient. Returns the critic and gain losses.
+        """
+        self.train()
+        critic_losses, gain_losses = [], []
+        for batch in batches:
+            critic_loss = gain.human_value_loss(self.human_value(batch.observations), batch.human_returns, batch.human_present)
+            loss = critic_loss
+            if with_gain:
+                gain_loss = gain.gain_value_loss(self.gain_value(batch.observations), batch.gains, batch.human_present)
+                gain_losses.append(gain_loss.item())
+                loss = loss + gain_loss
+            critic_losses.append(critic_loss.item())
+            self._step(loss, self.parameters(), max_grad_norm)
+        self.eval()
+        return critic_losses, gain_losses

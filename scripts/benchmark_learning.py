@@ -18,9 +18,16 @@ import time
 import matplotlib
 import numpy as np
 import torch as th
-from game_presets import GAMES
 
-from sb3_rlhg.experiment import format_table, pretrain_and_finetune, summarize
+import wrappers  # noqa: F401  (registers rlhg/Tag-v0)
+from sb3_rlhg.experiment import (
+    QUICKSTART_CONFIGS,
+    format_table,
+    games_of,
+    pipeline_from_zoo_configs,
+    pretrain_and_finetune,
+    summarize,
+)
 from sb3_rlhg.plotting import plot_agent_comparison
 
 matplotlib.use("Agg")
@@ -28,14 +35,14 @@ matplotlib.use("Agg")
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--game", choices=sorted(GAMES), default="CoinShare")
+    parser.add_argument("--game", choices=sorted(games_of()), default="CoinShare")
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
     parser.add_argument("--eval-episodes", type=int, default=200)
     parser.add_argument("--out", type=pathlib.Path, default=None)
     args = parser.parse_args()
     th.set_num_threads(1)
     out = args.out or pathlib.Path(f"runs/benchmark_{args.game}")
-    game = GAMES[args.game]
+    game = pipeline_from_zoo_configs(QUICKSTART_CONFIGS, games_of()[args.game])
 
     start = time.time()
     results = []

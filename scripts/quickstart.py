@@ -16,9 +16,17 @@ import time
 import matplotlib
 import numpy as np
 import torch as th
-from game_presets import GAMES
 
-from sb3_rlhg.experiment import PipelineResult, format_table, pretrain_and_finetune, summarize
+import wrappers  # noqa: F401  (registers rlhg/Tag-v0)
+from sb3_rlhg.experiment import (
+    QUICKSTART_CONFIGS,
+    PipelineResult,
+    format_table,
+    games_of,
+    pipeline_from_zoo_configs,
+    pretrain_and_finetune,
+    summarize,
+)
 from sb3_rlhg.plotting import plot_agent_comparison
 
 matplotlib.use("Agg")
@@ -26,7 +34,7 @@ matplotlib.use("Agg")
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--game", choices=sorted(GAMES), default="Tag")
+    parser.add_argument("--game", choices=sorted(games_of()), default="Tag", help="an entry of zoo_configs/quickstart/ppo.yml")
     parser.add_argument("--seeds", type=int, nargs="+", default=[0])
     parser.add_argument("--eval-episodes", type=int, default=100)
     parser.add_argument("--scale", type=float, default=1.0, help="multiply every step budget (e.g. 0.1 for a smoke run)")
@@ -35,7 +43,7 @@ def main() -> None:
     args = parser.parse_args()
     th.set_num_threads(1)  # small MLPs: one thread is fastest
 
-    game = GAMES[args.game]
+    game = pipeline_from_zoo_configs(QUICKSTART_CONFIGS, games_of()[args.game])
     results: list[PipelineResult] = []
     start = time.time()
     for seed in args.seeds:

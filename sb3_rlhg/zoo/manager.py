@@ -1,343 +1,31 @@
-"""
-RLHG and HRE on rl-zoo3: its YAML schema, ExperimentManager, log layout and Optuna path.
-
-``python -m sb3_rlhg.train`` is ``python -m rl_zoo3.train`` (same flags) with:
-
-- ``--algo rlhg`` / ``--algo hre`` (:class:`~sb3_rlhg.RLHG`, :class:`~sb3_rlhg.HRE`) in ``rl_zoo3.utils.ALGOS``,
-  and their Optuna samplers in ``HYPERPARAMS_SAMPLER`` / ``HYPERPARAMS_CONVERTER``;
-- the game ids of :mod:`wrappers` registered, plus the multi-AI team games of :data:`TEAM_ENV_IDS`
-  (built as SuperSuit vec envs, one slot per AI seat);
-- :class:`RLHGExperimentManager`, which adds these YAML keys to rl-zoo3's schema:
-
-  ``pretrained_agent``
-      path of a PPO zip; the model is built with ``ALGOS[algo].from_pretrained`` (so ``rlhg`` runs and
-      logs Stage I before Stage II). ``policy`` and ``policy_kwargs`` then come from the zip.
-  ``beta``
-      the env's probability of a human-agent episode: moved into ``env_kwargs["beta"]`` (``beta`` belongs
-      to the partner embedding, not to the algorithm). ``env_kwargs: {filler: pretrained}`` makes the
-      frozen pretrained agent fill the human's seat in agent-only episodes; ``partner`` and ``filler``
-      given as a ``.zip`` path are loaded with :meth:`wrappers.PolicyPartner.load`.
-  ``init_policy_from``
-      path of an SB3 policy zip (e.g. a behaviour clone from :mod:`wrappers.demos.cloning`): a new model's actor
-      (``mlp_extractor.policy_net`` and ``action_net``) starts from its weights; the critic starts fresh.
-      Overcooked's PPO starts from the BC clone of the train trials this way, because PPO from scratch
-      reached only 0.46 soups with H_proxy after 250k steps here.
-  ``alpha``, ``human_advantage``, ``human_learning_rate``, ``primitive_value_timesteps``, ...
-      RLHG constructor arguments, passed through as rl-zoo3 passes any key it does not consume.
-
-Every run folder (``<log folder>/<algo>/<env>_<n>/``) also gets ``progress.csv`` (SB3's logger, with
-``human/ep_return_mean`` for every algorithm) and its ``evaluations.npz`` gets ``human_results`` (the
-human's return of each evaluation episode) beside rl-zoo3's ``results``: ``rl_zoo3.plots.all_plots -k
-human_results`` plots it.
-"""
+"""``RLHGExperimentManager``: rl-zoo3's ExperimentManager with the RLHG YAML keys and the team games."""
 
 from __future__ import annotations
 
-import contextlib
 import functools
 import inspect
 import os
 import shutil
 import threading
 import zipfile
-from collections import deque
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from typing import Any
 
-import gymnasium as gym
-import numpy as np
 import optuna
 from rl_zoo3.exp_manager import ExperimentManager
-from rl_zoo3.hyperparams_opt import HYPERPARAMS_CONVERTER, HYPERPARAMS_SAMPLER
 from rl_zoo3.utils import ALGOS
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
 from stable_baselines3.common.logger import CSVOutputFormat
-from stable_baselines3.common.monitor import Monitor, ResultsWriter
 from stable_baselines3.common.utils import configure_logger
-from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper, VecMonitor, VecNormalize
+from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
 import wrappers  # noqa: F401  (registers rlhg/KAZ-v0, rlhg/Tag-v0, rlhg/Spread-v0)
+from sb3_rlhg.callbacks import HumanReturnCallback
 from sb3_rlhg.rlhg import HRE, RLHG
-from wrappers import PolicyPartner, embed_partner
-from wrappers.vec import make_team_vec_env as make_team_vec_env_of_game
-
-#: Multi-AI team games: gymnasium id -> settings of :func:`wrappers.embed_partner` (``game`` and game kwargs).
-TEAM_ENV_IDS: dict[str, dict[str, Any]] = {
-    # KAZ with four archers: the human is archer_0, three AI archers share one policy.
-    "rlhg/KAZTeam-v0": {"game": "kaz", "num_archers": 4},
-}
-
-#: YAML keys that this module consumes (on top of rl-zoo3's own).
-RLHG_ZOO_KEYS = ("pretrained_agent", "beta", "init_policy_from")
-
-# Env overrides of the Optuna trial running in this thread (beta is sampled for the env, not the model).
-_trial_env = threading.local()
-
-
-# ---------------------------------------------------------------------------------------------- registration
-
-
-def _team_env_entry_point(**kwargs: Any) -> gym.Env:
-    raise TypeError(
-        "This id is a multi-AI team game (several AI seats): it is a SuperSuit vec env, not a gymnasium.Env. "
-        "Train it with `python -m sb3_rlhg.train --env <id>`, or build it with sb3_rlhg.zoo.make_team_vec_env(id, n_envs)."
-    )
-
-
-def register() -> None:
-    """Add RLHG/HRE to rl-zoo3's algorithm, sampler and converter tables and register the team game ids (idempotent)."""
-    ALGOS.setdefault("rlhg", RLHG)
-    ALGOS.setdefault("hre", HRE)
-    HYPERPARAMS_SAMPLER.setdefault("rlhg", sample_rlhg_params)
-    HYPERPARAMS_SAMPLER.setdefault("hre", sample_hre_params)
-    HYPERPARAMS_CONVERTER.setdefault("rlhg", convert_rlhg_params)
-    HYPERPARAMS_CONVERTER.setdefault("hre", convert_rlhg_params)
-    for env_id, settings in TEAM_ENV_IDS.items():
-        if env_id not in gym.registry:
-            # rl-zoo3 checks that --env is registered; the settings live in the spec's kwargs.
-            gym.register(id=env_id, entry_point=_team_env_entry_point, kwargs=dict(settings))
-
-
-def is_team_env(env_id: str) -> bool:
-    """Whether ``env_id`` is one of the multi-AI team games (built by :func:`make_team_vec_env`)."""
-    return env_id in TEAM_ENV_IDS
-
-
-def _team_settings(env_id: str, env_kwargs: dict[str, Any] | None) -> tuple[str, dict[str, Any]]:
-    settings = {**gym.spec(env_id).kwargs, **(env_kwargs or {})}
-    return settings.pop("game"), settings
-
-
-def team_n_seats(env_id: str, env_kwargs: dict[str, Any] | None = None) -> int:
-    """Number of AI seats (vec env slots per game copy) of a team game."""
-    game, settings = _team_settings(env_id, env_kwargs)
-    for key in ("partner", "filler", "beta", "task_gate"):  # only the game and the human's seat decide the seats
-        settings.pop(key, None)
-    env = embed_partner(game, "random", **settings)
-    try:
-        return len(env.possible_agents)
-    finally:
-        env.close()
-
-
-def make_team_vec_env(
-    env_id: str,
-    n_envs: int = 1,
-    seed: int | None = None,
-    env_kwargs: dict[str, Any] | None = None,
-    monitor_dir: str | None = None,
-) -> VecEnv:
-    """
-    Build a team game id as an SB3 ``VecEnv`` (:func:`wrappers.vec.make_team_vec_env`: SuperSuit, black
-    death for KAZ, partner objects copied per game copy): ``n_envs`` game copies, one slot per AI seat.
-
-    :param env_id: a key of :data:`TEAM_ENV_IDS`
-    :param n_envs: number of game copies
-    :param seed: seed of the first reset
-    :param env_kwargs: settings of :func:`wrappers.embed_partner` (``partner``, ``beta``, ``filler``, game settings)
-    :param monitor_dir: folder for the ``VecMonitor`` file (``team.monitor.csv``); None: no file
-    :return: the vec env, wrapped in ``VecMonitor``
-    """
-    game, settings = _team_settings(env_id, resolve_partners(env_kwargs or {}))
-    monitor_kwargs = {} if monitor_dir is None else {"filename": os.path.join(monitor_dir, "team")}
-    return make_team_vec_env_of_game(game, n_envs=n_envs, seed=seed, monitor_kwargs=monitor_kwargs, **settings)
-
-
-def resolve_partners(env_kwargs: dict[str, Any], pretrained_agent: str | None = None) -> dict[str, Any]:
-    """
-    Env kwargs with ``partner``/``filler`` given as a ``.zip`` path (or ``filler: pretrained``) loaded as
-    :class:`wrappers.PolicyPartner`; YAML can only hold strings, the env wants partner objects.
-    ``partner_deterministic`` / ``filler_deterministic`` (default true) choose whether they sample.
-
-    :param env_kwargs: the env kwargs from YAML or the command line
-    :param pretrained_agent: the zip that ``"pretrained"`` stands for
-    :return: a new dict
-    """
-    resolved = dict(env_kwargs)
-    for key in ("partner", "filler"):
-        # ``partner_deterministic: false``: a zip partner samples its actions (as behaviour-cloned humans should)
-        deterministic = bool(resolved.pop(f"{key}_deterministic", True))
-        value = resolved.get(key)
-        if value == "pretrained":
-            if pretrained_agent is None:
-                raise ValueError(f"env_kwargs {key}: pretrained needs the YAML key pretrained_agent (a PPO zip)")
-            value = pretrained_agent
-        if isinstance(value, str) and value.endswith(".zip"):
-            if not os.path.isfile(value):
-                raise FileNotFoundError(f"env_kwargs {key}: {value!r} does not exist (expected an SB3 model zip)")
-            resolved[key] = PolicyPartner.load(value, deterministic=deterministic)
-    return resolved
-
-
-# ---------------------------------------------------------------------------------------------- Optuna
-
-
-def _sample_rlhg_common(trial: optuna.Trial) -> dict[str, Any]:
-    # PPO's usual search space without net_arch/activation_fn: the architecture is the pretrained agent's.
-    return {
-        "batch_size_pow": trial.suggest_int("batch_size_pow", 5, 9),
-        "n_steps_pow": trial.suggest_int("n_steps_pow", 6, 11),
-        "one_minus_gamma": trial.suggest_float("one_minus_gamma", 0.0001, 0.03, log=True),
-        "one_minus_gae_lambda": trial.suggest_float("one_minus_gae_lambda", 0.0001, 0.1, log=True),
-        "learning_rate": trial.suggest_float("learning_rate", 1e-5, 0.002, log=True),
-        "ent_coef": trial.suggest_float("ent_coef", 1e-8, 0.1, log=True),
-        "clip_range": trial.suggest_categorical("clip_range", [0.1, 0.2, 0.3]),
-        "n_epochs": trial.suggest_categorical("n_epochs", [1, 4, 10]),
-        "max_grad_norm": trial.suggest_float("max_grad_norm", 0.3, 2),
-        "alpha": trial.suggest_float("alpha", 0.1, 10.0, log=True),
-        "human_learning_rate": trial.suggest_float("human_learning_rate", 1e-5, 0.002, log=True),
-    }
-
-
-def sample_rlhg_params(trial: optuna.Trial, n_actions: int, n_envs: int, additional_args: dict) -> dict[str, Any]:
-    """
-    Sampler for RLHG: PPO's hyperparameters (except the architecture), ``alpha``, ``human_advantage``
-    (``gain`` / ``positive_gain``) and ``human_learning_rate``. ``beta`` is sampled by
-    :meth:`RLHGExperimentManager.objective` for the env.
-
-    :param trial: the Optuna trial
-    :param n_actions: unused (rl-zoo3's sampler signature)
-    :param n_envs: unused
-    :param additional_args: unused
-    :return: constructor keyword arguments
-    """
-    sampled = _sample_rlhg_common(trial)
-    sampled["human_advantage"] = trial.suggest_categorical("human_advantage", ["gain", "positive_gain"])
-    return convert_rlhg_params(sampled)
-
-
-def sample_hre_params(trial: optuna.Trial, n_actions: int, n_envs: int, additional_args: dict) -> dict[str, Any]:
-    """Sampler for HRE: as :func:`sample_rlhg_params` without ``human_advantage`` (always ``hre``)."""
-    return convert_rlhg_params(_sample_rlhg_common(trial))
-
-
-def convert_rlhg_params(sampled_params: dict[str, Any]) -> dict[str, Any]:
-    """Turn sampled (or stored, for ``--trial-id``) RLHG/HRE trial parameters into hyperparameters."""
-    hyperparams = dict(sampled_params)
-    for name in ("gamma", "gae_lambda"):
-        if f"one_minus_{name}" in hyperparams:
-            hyperparams[name] = 1 - hyperparams.pop(f"one_minus_{name}")
-    for name in ("batch_size", "n_steps"):
-        if f"{name}_pow" in hyperparams:
-            hyperparams[name] = 2 ** hyperparams.pop(f"{name}_pow")
-    return hyperparams  # a stored "beta" stays top level: read_hyperparameters moves it into env_kwargs
-
-
-# ---------------------------------------------------------------------------------------------- callbacks
-
-
-def _human_rewards(infos: list[dict[str, Any]]) -> np.ndarray:
-    return np.array([float(np.sum(info.get("human_reward", 0.0))) for info in infos])
-
-
-class HumanReturnCallback(BaseCallback):
-    """
-    Log ``human/ep_return_mean`` (the human's undiscounted return over the last 100 human-agent
-    episodes, goals summed) for any on-policy algorithm, as RLHG logs it itself.
-    """
-
-    def __init__(self, verbose: int = 0):
-        super().__init__(verbose)
-        self.returns: deque[float] = deque(maxlen=100)
-        self._current = np.zeros(0)
-
-    def _on_training_start(self) -> None:
-        self._current = np.zeros(self.training_env.num_envs)
-
-    def _on_step(self) -> bool:
-        infos, dones = self.locals["infos"], self.locals["dones"]
-        self._current += _human_rewards(infos)
-        for idx in np.flatnonzero(dones):
-            if infos[idx].get("human_present", True):
-                self.returns.append(float(self._current[idx]))
-            self._current[idx] = 0.0
-        return True
-
-    def _on_rollout_end(self) -> None:
-        if self.returns:
-            self.logger.record("human/ep_return_mean", float(np.mean(self.returns)))
-
-
-class HumanEvalCallback(EvalCallback):
-    """
-    rl-zoo3's ``EvalCallback`` that also stores the human's return of each evaluation episode in
-    ``evaluations.npz`` (key ``human_results``, same shape as ``results``) and logs ``eval/human_return``.
-    Takes :class:`~stable_baselines3.common.callbacks.EvalCallback`'s arguments.
-    """
-
-    def __init__(self, *args: Any, **kwargs: Any):
-        super().__init__(*args, **kwargs)
-        self.evaluations_human: list[list[float]] = []
-        self._human_buffer: list[float] = []
-        self._human_current = np.zeros(self.eval_env.num_envs)
-
-    def _log_success_callback(self, locals_: dict[str, Any], globals_: dict[str, Any]) -> None:
-        super()._log_success_callback(locals_, globals_)
-        i, info = locals_["i"], locals_["info"]
-        self._human_current[i] += float(np.sum(info.get("human_reward", 0.0)))
-        if locals_["done"]:
-            # evaluate_policy counts an episode where Monitor reports it
-            if "episode" in info:
-                self._human_buffer.append(float(self._human_current[i]))
-                if len(self._human_buffer) == self.n_eval_episodes:  # recorded before EvalCallback dumps its logs
-                    self.logger.record("eval/human_return", float(np.mean(self._human_buffer)))
-            self._human_current[i] = 0.0
-
-    def _on_step(self) -> bool:
-        evaluating = self.eval_freq > 0 and self.n_calls % self.eval_freq == 0
-        if evaluating:
-            self._human_buffer = []
-            self._human_current[:] = 0.0
-        continue_training = super()._on_step()
-        if evaluating and self.log_path is not None and len(self._human_buffer) == len(self.evaluations_results[-1]):
-            self.evaluations_human.append(self._human_buffer)
-            with np.load(self.log_path + ".npz") as saved:
-                arrays = dict(saved)
-            np.savez(self.log_path, **arrays, human_results=self.evaluations_human)
-        return continue_training
-
-
-# ---------------------------------------------------------------------------------------------- experiment manager
-
-
-def _monitors(venv: VecEnv) -> list[Monitor | VecMonitor]:
-    """The Monitor / VecMonitor wrappers that write ``venv``'s episodes (a SubprocVecEnv's are out of reach)."""
-    found: list[Monitor | VecMonitor] = []
-    while isinstance(venv, VecEnvWrapper):
-        if isinstance(venv, VecMonitor):
-            found.append(venv)
-        venv = venv.venv
-    for env in getattr(venv, "envs", []):
-        while isinstance(env, gym.Wrapper):
-            if isinstance(env, Monitor):
-                found.append(env)
-            env = env.env
-    return found
-
-
-@contextlib.contextmanager
-def monitor_files_in(venv: VecEnv, folder: str) -> Iterator[None]:
-    """Episodes that end inside the block are written to ``folder`` (same file names) instead of the monitors' own files."""
-    swapped = [m for m in _monitors(venv) if m.results_writer is not None]
-    if not swapped:
-        yield
-        return
-    os.makedirs(folder, exist_ok=True)
-    originals = [m.results_writer for m in swapped]
-    for monitor, writer in zip(swapped, originals, strict=True):
-        name = os.path.basename(writer.file_handler.name)
-        monitor.results_writer = ResultsWriter(
-            os.path.join(folder, name),
-            header={"t_start": monitor.t_start, "env_id": "stage1"},
-            extra_keys=writer.logger.fieldnames[3:],
-        )
-    try:
-        yield
-    finally:
-        for monitor, writer in zip(swapped, originals, strict=True):
-            monitor.results_writer.close()
-            monitor.results_writer = writer
+from sb3_rlhg.zoo.callbacks import HumanEvalCallback, monitor_files_in
+from sb3_rlhg.zoo.team import _trial_env, is_team_env, make_team_vec_env, resolve_partners, team_n_seats
+from wrappers import PolicyPartner
 
 
 def _constructor_parameters(algo_class: type) -> set[str]:
@@ -662,16 +350,6 @@ class RLHGExperimentManager(ExperimentManager):
             _trial_env.overrides = {}
 
 
-def train() -> None:
-    """``python -m rl_zoo3.train`` with RLHG/HRE, the project's games and :class:`RLHGExperimentManager`."""
-    import rl_zoo3.train
-
-    register()
-    # train() builds the manager by this module-level name; it is the one thing swapped.
-    rl_zoo3.train.ExperimentManager = RLHGExperimentManager  # type: ignore[misc]
-    rl_zoo3.train.train()
-
-
 def create_test_env(
     env_id: str, n_envs: int = 1, seed: int = 0, env_kwargs: dict[str, Any] | None = None, **kwargs: Any
 ) -> VecEnv:
@@ -689,45 +367,3 @@ def create_test_env(
             env.training, env.norm_reward = False, False
         return env
     return zoo_create_test_env(env_id, n_envs=n_envs, seed=seed, env_kwargs=env_kwargs, **kwargs)
-
-
-class HumanReturnPrinter(VecEnvWrapper):
-    """For ``enjoy``: prints each finished episode's human return beside its task return (slot 0, as rl-zoo3
-    prints), and their means at ``close``. The task return is the env's reward before any normalisation."""
-
-    def __init__(self, venv: VecEnv) -> None:
-        super().__init__(venv)
-        self.task, self.human = 0.0, 0.0
-        self.episodes: list[tuple[float, float]] = []
-
-    def reset(self) -> Any:
-        self.task, self.human = 0.0, 0.0
-        return self.venv.reset()
-
-    def step_wait(self) -> Any:
-        obs, rewards, dones, infos = self.venv.step_wait()
-        self.task += float(rewards[0])
-        self.human += float(np.sum(infos[0].get("human_reward", 0.0)))
-        if dones[0]:
-            print(f"Episode task return: {self.task:.2f}, human return: {self.human:.2f}")
-            self.episodes.append((self.task, self.human))
-            self.task, self.human = 0.0, 0.0
-        return obs, rewards, dones, infos
-
-    def close(self) -> None:
-        if self.episodes:
-            task, human = np.array(self.episodes).T
-            print(
-                f"{len(self.episodes)} episodes: task return {task.mean():.2f} +/- {task.std():.2f}, "
-                f"human return {human.mean():.2f} +/- {human.std():.2f}"
-            )
-        self.venv.close()
-
-
-def enjoy() -> None:
-    """``python -m rl_zoo3.enjoy`` with RLHG/HRE and the project's games."""
-    import rl_zoo3.enjoy
-
-    register()
-    rl_zoo3.enjoy.create_test_env = lambda *args, **kwargs: HumanReturnPrinter(create_test_env(*args, **kwargs))
-    rl_zoo3.enjoy.enjoy()

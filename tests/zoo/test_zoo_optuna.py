@@ -10,7 +10,7 @@ import yaml
 
 from sb3_rlhg import zoo
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
+ROOT = pathlib.Path(__file__).resolve().parents[2]
 PYTHON = sys.executable
 STUDY = "spread-hre"
 

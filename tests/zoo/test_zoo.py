@@ -13,7 +13,7 @@ from rl_zoo3.utils import ALGOS
 
 from sb3_rlhg import HRE, RLHG, zoo
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
+ROOT = pathlib.Path(__file__).resolve().parents[2]
 CONFIGS = ROOT / "zoo_configs"
 PYTHON = sys.executable
 TAG = "rlhg-Tag-v0"  # rl-zoo3's folder name for rlhg/Tag-v0

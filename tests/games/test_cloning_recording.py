@@ -20,7 +20,7 @@ from wrappers.demos.recording import (
     load_many,
 )
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def play(env: gym.Env, episodes: int, seed: int = 0, action: int = 0) -> list[float]:

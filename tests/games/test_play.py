@@ -20,7 +20,7 @@ from wrappers import PolicyPartner
 from wrappers.demos.recording import load_demonstrations
 from wrappers.partners.scripted import KAZ_ATTACK, KAZ_NONE, KAZ_TURN_CCW, KAZ_TURN_CW
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 HEADLESS = {"SDL_VIDEODRIVER": "dummy", "SDL_AUDIODRIVER": "dummy", "PYGAME_HIDE_SUPPORT_PROMPT": "1"}
 
 

@@ -28,7 +28,7 @@ from wrappers.overcooked.env import DATA_GRIDS, HumanDataGridworld, OvercookedGr
 
 def clone_script():
     """scripts/clone_overcooked_humans.py as a module (scripts/ is not a package)."""
-    path = pathlib.Path(__file__).resolve().parents[1] / "scripts" / "clone_overcooked_humans.py"
+    path = pathlib.Path(__file__).resolve().parents[2] / "scripts" / "clone_overcooked_humans.py"
     spec = importlib.util.spec_from_file_location("clone_overcooked_humans", path)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)

@@ -1,0 +1,78 @@
+"""Checks of what users and envs hand RLHG, so that bad input fails with a clear error before it reaches a weight."""
+
+from typing import Any
+
+import numpy as np
+
+
+def finite_number(name: str, value: Any, low: float | None = None, high: float | None = None, low_open: bool = False) -> float:
+    """``value`` as a float, or a ``ValueError`` naming ``name`` if it is not a finite number in ``[low, high]``."""
+    interval = f"{'(' if low_open else '['}{'-inf' if low is None else low}, {'inf' if high is None else high}]"
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ValueError(f"{name} must be a finite number in {interval}, got {value!r} ({type(value).__name__})")
+    number = float(value)
+    below = low is not None and (number <= low if low_open else number < low)
+    if not np.isfinite(number) or below or (high is not None and number > high):
+        raise ValueError(f"{name} must be a finite number in {interval}, got {value!r}")
+    return number
+
+
+def finite_vector(name: str, values: Any) -> np.ndarray:
+    """``values`` as a 1-D float32 array, or a ``ValueError`` naming ``name`` if an entry is not a finite number."""
+    try:
+        array = np.asarray(values, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a sequence of finite numbers, got {values!r}") from None
+    if array.ndim != 1 or not np.isfinite(array).all() or array.dtype == object:
+        raise ValueError(f"{name} must be a 1-D sequence of finite numbers, got {values!r}")
+    if isinstance(values, str) or any(
+        isinstance(v, (str, bytes, bool, np.bool_)) for v in np.asarray(values, dtype=object).ravel()
+    ):
+        raise ValueError(f"{name} must be a sequence of finite numbers, got {values!r}")
+    return array.astype(np.float32)
+
+
+def read_human_infos(
+    infos: list[dict[str, Any]], n_human_goals: int, timestep: int, owner: str = "RLHG"
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(human_reward (n_envs, K), human_present (n_envs,))`` from the step infos, checked."""
+    try:
+        rewards = [info["human_reward"] for info in infos]
+    except KeyError:
+        idx = next(i for i, info in enumerate(infos) if "human_reward" not in info)
+        raise KeyError(
+            f"{owner} needs info['human_reward'] on every env step, but env slot {idx} gave none "
+            f"(at timestep {timestep}). PettingZoo games get it from the project's partner "
+            "embedding, `wrappers.embed_partner` (or use the registered ids `rlhg/KAZ-v0`, `rlhg/Tag-v0`, "
+            "`rlhg/Spread-v0`); a gymnasium env of your own must add it in `step()`."
+        ) from None
+    for idx, reward in enumerate(rewards):
+        if np.asarray(reward).dtype.kind not in "biuf":
+            raise TypeError(
+                f"info['human_reward'] from env slot {idx} at timestep {timestep} must be a number or an "
+                f"array of numbers (one per human goal), got {reward!r} ({type(reward).__name__})"
+            )
+    try:
+        human_reward = np.array(rewards, dtype=np.float32).reshape(len(infos), -1)
+    except ValueError:  # ragged: some slot has another number of goals
+        human_reward = np.zeros((len(infos), 0), dtype=np.float32)
+    if human_reward.shape[1] != n_human_goals:
+        idx = next(i for i, r in enumerate(rewards) if np.size(r) != n_human_goals)
+        raise ValueError(
+            f"info['human_reward'] from env slot {idx} has {np.size(rewards[idx])} goal(s) ({rewards[idx]!r}), "
+            f"but the model was built for n_human_goals={n_human_goals}"
+        )
+    if not np.isfinite(human_reward).all():
+        idx = int(np.flatnonzero(~np.isfinite(human_reward).all(axis=1))[0])
+        raise ValueError(
+            f"info['human_reward'] from env slot {idx} at timestep {timestep} is not finite: "
+            f"{rewards[idx]!r}. Nothing from this rollout was trained on."
+        )
+    present = [info.get("human_present", True) for info in infos]
+    for idx, flag in enumerate(present):
+        if not isinstance(flag, (bool, np.bool_)):
+            raise TypeError(
+                f"info['human_present'] from env slot {idx} at timestep {timestep} must be a bool "
+                f"(False in agent-only episodes), got {flag!r} ({type(flag).__name__})"
+            )
+    return human_reward, np.array(present, dtype=np.float32)

@@ -1,0 +1,260 @@
+"""
+The human side of :class:`~sb3_rlhg.RLHG`, as a mixin over SB3's ``PPO``: the human value module and its RNG,
+the human returns and gains of each rollout, the human critics' updates, Stage I, the human logs, and what
+``save`` keeps so that a resumed run continues exactly. The equations are in :mod:`sb3_rlhg.gain`.
+"""
+
+from collections import deque
+from collections.abc import Sequence
+from typing import Any, TypeVar
+
+import numpy as np
+import torch as th
+from stable_baselines3.common.type_aliases import MaybeCallback
+from stable_baselines3.common.utils import explained_variance, obs_as_tensor, safe_mean
+
+from sb3_rlhg.buffers import RLHGRolloutBuffer
+from sb3_rlhg.human_value import HumanValueModule
+
+SelfHumanSide = TypeVar("SelfHumanSide", bound="HumanSide")
+
+
+class HumanSide:
+    """Methods RLHG adds to PPO for the human; they use PPO's attributes (``env``, ``rollout_buffer``, ``logger``, ...)."""
+
+    human_value: HumanValueModule
+    rollout_buffer: RLHGRolloutBuffer
+
+    def _read_env_attr(self, name: str) -> Any:
+        """An attribute of the (first) training env, or ``None`` when there is no env or it has none."""
+        if self.env is None:
+            return None
+        try:
+            return self.env.get_attr(name)[0]
+        except (AttributeError, TypeError):
+            return None
+
+    def _infer_n_human_goals(self, n_human_goals: int | None, goal_weights: Sequence[float] | None) -> int:
+        if n_human_goals is None:
+            n_human_goals = self._read_env_attr("n_human_goals")
+        if n_human_goals is None:
+            n_human_goals = 1 if goal_weights is None else len(goal_weights)
+        if int(n_human_goals) < 1:
+            raise ValueError(f"n_human_goals must be >= 1, got {n_human_goals}")
+        return int(n_human_goals)
+
+    def _setup_human_side(self) -> None:
+        # The human networks are initialised from their own seed, and the global RNG state is
+        # restored afterwards: PPO's action sampling and minibatch order stay what they would be without them.
+        with th.random.fork_rng(devices=[]):
+            th.manual_seed(self._human_seed())
+            self.human_value = HumanValueModule(
+                self.observation_space,
+                self.n_human_goals,
+                net_arch=self.human_net_arch,
+                gain_net_arch=self.gain_net_arch,
+                learning_rate=self.human_learning_rate,
+                normalize_images=self.policy.normalize_images,
+            ).to(self.device)
+        self._human_rng = np.random.default_rng(self._human_seed())
+        self.human_ep_info_buffer: deque[float] = deque(maxlen=self._stats_window_size)
+        self._episode_human_return = np.zeros(self.n_envs, dtype=np.float64)
+        self._restore_human_state()
+
+    def _restore_human_state(self) -> None:
+        """After ``load``: the human module's RNG and the human episode accumulators as they were saved (see ``save``)."""
+        rng_state = getattr(self, "_saved_human_rng_state", None)
+        if rng_state is not None:
+            self._human_rng.bit_generator.state = rng_state
+        self.human_ep_info_buffer.extend(getattr(self, "_saved_human_ep_info", None) or [])
+        episode_returns = getattr(self, "_saved_episode_human_return", None)
+        if episode_returns is not None and len(episode_returns) == self.n_envs:  # same envs: episodes carry on
+            self._episode_human_return[:] = episode_returns
+
+    def _human_seed(self) -> int:
+        entropy = None if self.seed is None else [self.seed, 0x5EED]
+        return int(np.random.SeedSequence(entropy).generate_state(1)[0])
+
+    def _human_estimates(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(V_phi, V_omega, V_H)`` of a batch of observations, as NumPy ``(batch, K)`` arrays."""
+        with th.no_grad():
+            estimates = self.human_value(obs_as_tensor(np.asarray(obs), self.device))
+        return tuple(estimate.cpu().numpy() for estimate in estimates)  # type: ignore[return-value]
+
+    def _compute_human_side(
+        self,
+        buffer: RLHGRolloutBuffer,
+        last_obs: np.ndarray,
+        dones: np.ndarray,
+        truncations: list[tuple[int, int, np.ndarray]],
+    ) -> None:
+        """Human values for every stored step, truncation bootstraps, then ``G^H`` (and in Stage II ``Â_H``)."""
+        self._record_human_episode_returns(buffer, dones)  # before the truncation bootstraps change the rewards
+        primitive, gain_values, human_values = self._human_estimates(buffer.flat_observations())
+        buffer.set_human_values(human_values, primitive, gain_values)
+        last_primitive, _, last_human = self._human_estimates(last_obs)
+        # Stage I bootstraps the human return with V_phi itself (the policy is fixed), Stage II with V_H.
+        bootstrap_index = 0 if self.stage == "primitive" else 2
+        if truncations:
+            terminal = self._human_estimates(np.stack([obs for _, _, obs in truncations]))[bootstrap_index]
+            for (step, idx, _), value in zip(truncations, terminal, strict=True):
+                buffer.human_rewards[step, idx] += self.human_gamma * value
+        if self.stage == "primitive":
+            buffer.compute_human_returns(buffer.primitive_values, last_primitive, dones)
+        else:
+            buffer.compute_human_returns_and_advantage(last_human, dones, self.human_advantage, self.alpha, self.goal_weights)
+
+    def _record_human_episode_returns(self, buffer: RLHGRolloutBuffer, last_dones: np.ndarray) -> None:
+        """
+        Undiscounted human return of each human-agent episode that ended in this rollout (for
+        ``human/ep_return_mean``), from the raw human rewards; episodes carry over between rollouts.
+        Done once per rollout rather than per step, to keep the rollout loop as cheap as PPO's.
+        """
+        weighted = buffer.human_rewards @ self.goal_weights  # (n_steps, n_envs)
+        ends = np.vstack([buffer.episode_starts[1:], last_dones[None].astype(np.float32)]) > 0
+        for idx in range(weighted.shape[1]):
+            carried = 0.0 if buffer.episode_starts[0, idx] else self._episode_human_return[idx]
+            cumulative = np.cumsum(weighted[:, idx]) + carried
+            end_steps = np.flatnonzero(ends[:, idx])
+            if end_steps.size == 0:
+                self._episode_human_return[idx] = cumulative[-1]
+                continue
+            at_ends = cumulative[end_steps]
+            episode_returns = np.diff(at_ends, prepend=0.0)
+            present = buffer.human_present[end_steps, idx] > 0
+            self.human_ep_info_buffer.extend(episode_returns[present].tolist())
+            self._episode_human_return[idx] = cumulative[-1] - at_ends[-1]
+
+    def _uses_gain(self) -> bool:
+        return self.human_advantage != "hre"
+
+    def _train_human_value(self) -> None:
+        """Stage II: fit ``V_H`` to ``G^H`` and ``V_omega`` to the positive gains (``L_omega``); ``V_phi`` stays frozen."""
+        batches = (
+            batch
+            for _ in range(self.human_n_epochs)
+            for batch in self.rollout_buffer.human_batches(self.human_batch_size, self._human_rng)
+        )
+        critic_losses, gain_losses = self.human_value.fit_critics(batches, self._uses_gain(), self.human_max_grad_norm)
+        self.logger.record("human/critic_loss", float(np.mean(critic_losses)))
+        if gain_losses:
+            self.logger.record("human/gain_loss", float(np.mean(gain_losses)))
+
+    def _record_human_rollout_stats(self) -> None:
+        buffer = self.rollout_buffer
+        present = buffer.human_present.reshape(-1) > 0  # before human_batches flattens (same order as below)
+        if not present.any():
+            return
+        returns = buffer.human_returns.reshape(-1, self.n_human_goals)[present]
+        self.logger.record("human/return_mean", float(returns.mean()))
+        self.logger.record("human/present_fraction", float(present.mean()))
+        self.logger.record(
+            "human/advantage_mean", float(buffer.human_advantages.reshape(-1, self.n_human_goals)[present].mean())
+        )
+        if self._uses_gain():
+            gains = buffer.gains.reshape(-1, self.n_human_goals)[present]
+            primitive = buffer.primitive_values.reshape(-1, self.n_human_goals)[present]
+            self.logger.record("human/gain_mean", float(gains.mean()))
+            self.logger.record("human/positive_gain_fraction", float((gains > 0).mean()))
+            self.logger.record(
+                "human/gain_value_mean", float(buffer.gain_values.reshape(-1, self.n_human_goals)[present].mean())
+            )
+            self.logger.record(
+                "human/primitive_value_explained_variance", float(explained_variance(primitive.ravel(), returns.ravel()))
+            )
+
+    def dump_logs(self, iteration: int = 0) -> None:
+        if len(self.human_ep_info_buffer) > 0:
+            self.logger.record("human/ep_return_mean", safe_mean(list(self.human_ep_info_buffer)))
+        super().dump_logs(iteration)
+
+    def estimate_primitive_value(
+        self: SelfHumanSide,
+        total_timesteps: int,
+        callback: MaybeCallback = None,
+        log_interval: int = 1,
+        tb_log_name: str = "RLHG_primitive_value",
+        progress_bar: bool = False,
+    ) -> SelfHumanSide:
+        """
+        Stage I: roll out the frozen policy with the human partner and fit ``V_phi`` to the human
+        returns (lambda-returns bootstrapped with ``V_phi``). The policy is not updated. Stage I
+        steps do not count towards ``num_timesteps``.
+
+        :param total_timesteps: environment steps to collect
+        :param callback: callback(s) called at every step
+        :param log_interval: log every ``log_interval`` rollouts
+        :param tb_log_name: name of the TensorBoard run
+        :param progress_bar: show a progress bar (tqdm and rich)
+        """
+        timesteps_before, episodes_before = self.num_timesteps, self._episode_num
+        self.stage = "primitive"
+        self._primitive_present_samples = 0
+        try:
+            total_timesteps, callback = self._setup_learn(total_timesteps, callback, True, tb_log_name, progress_bar)
+            callback.on_training_start(locals(), globals())
+            iteration = 0
+            assert self.env is not None
+            while self.num_timesteps < total_timesteps:
+                if not self.collect_rollouts(self.env, callback, self.rollout_buffer, n_rollout_steps=self.n_steps):
+                    break
+                iteration += 1
+                self._fit_primitive_value()
+                if log_interval is not None and iteration % log_interval == 0:
+                    self.dump_logs(iteration)
+            callback.on_training_end()
+        finally:
+            self.stage = "enhance"
+            self.num_timesteps, self._episode_num = timesteps_before, episodes_before
+        if self._primitive_present_samples == 0:
+            raise RuntimeError(
+                f"Stage I collected no step with the human present in {total_timesteps} timesteps (every step had "
+                "info['human_present'] False), so V_phi was not fitted: check the env's beta (1 = always with the human) "
+                "or run Stage I longer"
+            )
+        self.primitive_value_fitted = True
+        if self.warm_start_human_critic:
+            self.human_value.copy_primitive_into_critic()
+        # Stage II starts from a fresh reset.
+        self._last_obs = None  # type: ignore[assignment]
+        return self
+
+    def _fit_primitive_value(self) -> None:
+        buffer = self.rollout_buffer
+        present = buffer.human_present.reshape(-1) > 0
+        self._primitive_present_samples += int(present.sum())
+        if not present.any():
+            return  # nothing to fit (Adam would still move the weights on its momentum)
+        targets = buffer.human_returns.reshape(-1, self.n_human_goals)[present]
+        predictions = buffer.primitive_values.reshape(-1, self.n_human_goals)[present]
+        self.primitive_value_explained_variance = float(explained_variance(predictions.ravel(), targets.ravel()))
+        self.logger.record("human/primitive_value_explained_variance", self.primitive_value_explained_variance)
+        self.logger.record("human/return_mean", float(targets.mean()))
+        batches = (
+            batch
+            for _ in range(self.primitive_value_epochs)
+            for batch in buffer.human_batches(self.batch_size, self._human_rng)
+        )
+        losses = self.human_value.fit_primitive_value(batches, self.human_max_grad_norm)
+        self.logger.record("human/primitive_value_loss", float(np.mean(losses)))
+
+    def save(self, path: Any, exclude: Any = None, include: Any = None) -> None:
+        """SB3's ``save``, with the human module's RNG state and the human episode accumulators as plain JSON, under
+        names that ``_setup_model`` (which ``load`` runs) restores rather than overwrites: a resumed run continues exactly."""
+        self._saved_human_rng_state = self._human_rng.bit_generator.state
+        self._saved_episode_human_return = self._episode_human_return.tolist()
+        self._saved_human_ep_info = list(self.human_ep_info_buffer)
+        super().save(path, exclude=exclude, include=include)
+
+    def _excluded_save_params(self) -> list[str]:
+        return [
+            *super()._excluded_save_params(),
+            "_human_rng",
+            "human_ep_info_buffer",
+            "_episode_human_return",
+            "_primitive_present_samples",
+        ]
+
+    def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
+        state_dicts, variables = super()._get_torch_save_params()
+        return [*state_dicts, "human_value", "human_value.optimizer"], variables

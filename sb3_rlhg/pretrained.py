@@ -1,0 +1,114 @@
+"""``RLHG.from_pretrained``'s parts: which hyperparameters carry over, and copying ``pi_0``'s actor-critic exactly,
+widened with zero weights for the task-gate flag."""
+
+from typing import Any
+
+import numpy as np
+import torch as th
+from gymnasium import spaces
+
+from sb3_rlhg import files
+
+#: PPO hyperparameters that ``from_pretrained`` carries over from the pretrained agent unless overridden.
+PPO_HYPERPARAMETERS = (
+    "learning_rate",
+    "n_steps",
+    "batch_size",
+    "n_epochs",
+    "gamma",
+    "gae_lambda",
+    "clip_range",
+    "clip_range_vf",
+    "normalize_advantage",
+    "ent_coef",
+    "vf_coef",
+    "max_grad_norm",
+    "target_kl",
+    "policy_kwargs",
+)
+
+
+def hyperparameters_from_zip(model_zip: files.ModelZip, overrides: dict[str, Any]) -> dict[str, Any]:
+    """The PPO hyperparameters a zip read safely gives (numbers, constant schedules, plain ``policy_kwargs``)."""
+    defaults: dict[str, Any] = {}
+    for name in PPO_HYPERPARAMETERS:
+        if name == "policy_kwargs":
+            defaults[name] = files.policy_kwargs_of(model_zip, overrides.get("policy_kwargs"))
+        elif name in model_zip.data:
+            defaults[name] = model_zip.data[name]
+        elif name in model_zip.pickled and name not in overrides:
+            value = model_zip.constant(name)
+            if value is None:
+                raise ValueError(
+                    f"{model_zip.path}: {name} is stored as a pickled schedule that cannot be read safely; "
+                    f"pass {name}=... (or allow_pickle=True for a file you trust)"
+                )
+            defaults[name] = value
+    return defaults
+
+
+def check_spaces(observation_space: spaces.Space, action_space: spaces.Space, model: Any, bounds_known: bool = True) -> None:
+    """The pretrained agent's spaces must be the env's, but for extra trailing observation inputs (the task gate).
+    ``bounds_known=False``: Box bounds were not read (a zip read safely), so only shapes and dtypes are compared."""
+    if action_space != model.action_space:
+        raise ValueError(f"the pretrained agent's action space {action_space} does not match the env's {model.action_space}")
+    old, new = observation_space, model.observation_space
+    if not (isinstance(old, spaces.Box) and isinstance(new, spaces.Box)):
+        if old == new:
+            return
+        widenable = False
+    else:
+
+        def bounds_agree(width: int) -> bool:  # the first `width` entries of the flattened bounds
+            return not bounds_known or (
+                np.array_equal(new.low.ravel()[:width], old.low.ravel())
+                and np.array_equal(new.high.ravel()[:width], old.high.ravel())
+            )
+
+        if old.shape == new.shape and bounds_agree(old.low.size):
+            return
+        widenable = len(old.shape) == 1 and len(new.shape) == 1 and new.shape[0] > old.shape[0] and bounds_agree(old.shape[0])
+    if not widenable:
+        raise ValueError(
+            f"the pretrained agent's observation space {old} does not match the env's {new}; "
+            "they may differ only by extra trailing inputs (such as the task-gate flag), which get zero weights"
+        )
+
+
+def widen_input_layers(
+    old_state: dict[str, th.Tensor],
+    new_state: dict[str, th.Tensor],
+    old_space: spaces.Space,
+    new_space: spaces.Space,
+    source: str = "",
+) -> dict[str, th.Tensor]:
+    """
+    Copy ``old_state`` into tensors shaped like ``new_state``. Input layers (weights that read the
+    observation) get zero columns for the extra trailing observation entries, so outputs are unchanged.
+    """
+    old_dim, new_dim = int(np.prod(old_space.shape)), int(np.prod(new_space.shape))  # type: ignore[arg-type]
+    result = {}
+    missing = sorted(set(new_state) - set(old_state))
+    if missing:
+        raise ValueError(f"the pretrained policy{' in ' + source if source else ''} has no {missing}: another architecture?")
+    for name, new_tensor in new_state.items():
+        old_tensor = old_state[name]
+        if old_tensor.shape == new_tensor.shape:
+            result[name] = old_tensor.clone()
+        elif old_tensor.ndim == 2 and old_tensor.shape[1] == old_dim and new_tensor.shape == (old_tensor.shape[0], new_dim):
+            widened = th.zeros_like(new_tensor)
+            widened[:, :old_dim] = old_tensor
+            result[name] = widened
+        else:
+            raise ValueError(
+                f"cannot copy the pretrained parameter {name!r}{' of ' + source if source else ''}: "
+                f"shape {tuple(old_tensor.shape)} vs {tuple(new_tensor.shape)} (pass its policy_kwargs / policy class?)"
+            )
+    return result
+
+
+def copy_pretrained_policy(model: Any, state: dict[str, th.Tensor], observation_space: spaces.Space, source: str = "") -> None:
+    """Load ``pi_0``'s actor-critic ``state`` into ``model``'s policy, its input layers widened for extra inputs."""
+    widened = widen_input_layers(state, model.policy.state_dict(), observation_space, model.observation_space, source)
+    model.policy.load_state_dict(widened)
+    model.from_pretrained_agent = True

@@ -1,0 +1,105 @@
+"""The layout's rules (docs/architecture.md), read from the source: who imports whom, no cycles, small modules."""
+
+from __future__ import annotations
+
+import ast
+import pathlib
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+PACKAGES = ("sb3_rlhg", "wrappers")
+
+
+def module_name(path: pathlib.Path) -> str:
+    parts = path.relative_to(ROOT).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def project_modules() -> dict[str, pathlib.Path]:
+    return {module_name(p): p for package in PACKAGES for p in (ROOT / package).rglob("*.py")}
+
+
+def imports_of(path: pathlib.Path, modules: dict[str, pathlib.Path]) -> set[str]:
+    """The project modules ``path`` imports, at module level or inside functions."""
+    found: set[str] = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            names = [alias.name for alias in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            # `from a.b import c` imports the module a.b.c if there is one, else names of a.b
+            names = [
+                f"{node.module}.{alias.name}" if f"{node.module}.{alias.name}" in modules else node.module
+                for alias in node.names
+            ]
+        else:
+            continue
+        found.update(name for name in names if name.split(".")[0] in PACKAGES)
+    return found
+
+
+def graph() -> dict[str, set[str]]:
+    modules = project_modules()
+    return {name: imports_of(path, modules) - {name} for name, path in modules.items()}
+
+
+def is_core(module: str) -> bool:
+    return module.startswith("sb3_rlhg") and not module.startswith(("sb3_rlhg.zoo", "sb3_rlhg.study"))
+
+
+def test_core_never_imports_wrappers():
+    offenders = {m: sorted(i for i in deps if i.startswith("wrappers")) for m, deps in graph().items() if is_core(m)}
+    assert not {m: d for m, d in offenders.items() if d}, "only sb3_rlhg.zoo and sb3_rlhg.study may import wrappers"
+
+
+def test_wrappers_import_only_the_files_module_of_sb3_rlhg():
+    offenders = {
+        m: sorted(i for i in deps if i.startswith("sb3_rlhg") and i != "sb3_rlhg.files")
+        for m, deps in graph().items()
+        if m.startswith("wrappers")
+    }
+    assert not {m: d for m, d in offenders.items() if d}
+    assert graph()["sb3_rlhg.files"] == set(), "sb3_rlhg.files is a leaf: it imports nothing of the project"
+
+
+def test_no_import_cycles():
+    edges = graph()
+    state: dict[str, int] = {}  # 1: on the current path, 2: done
+    cycles: list[list[str]] = []
+
+    def visit(node: str, path: list[str]) -> None:
+        state[node] = 1
+        for nxt in sorted(edges.get(node, ())):
+            if nxt not in edges:
+                continue
+            if state.get(nxt) == 1:
+                cycles.append(path[path.index(nxt) :] + [nxt])
+            elif nxt not in state:
+                visit(nxt, [*path, nxt])
+        state[node] = 2
+
+    for module in sorted(edges):
+        if module not in state:
+            visit(module, [module])
+    assert not cycles, "import cycles: " + "; ".join(" -> ".join(c) for c in cycles)
+
+
+def python_files() -> list[pathlib.Path]:
+    return [p for folder in (*PACKAGES, "scripts", "tests") for p in (ROOT / folder).rglob("*.py")]
+
+
+def test_no_module_over_500_lines():
+    long = {str(p.relative_to(ROOT)): n for p in python_files() if (n := len(p.read_text().splitlines())) > 500}
+    assert not long, f"modules over 500 lines: {long}"
+
+
+def test_no_sys_path_edits():
+    this = pathlib.Path(__file__).resolve()
+    edits = [str(p.relative_to(ROOT)) for p in python_files() if p.resolve() != this and "sys.path." in p.read_text()]
+    assert not edits, f"sys.path edits in {edits}: import the packages instead"
+
+
+def test_scripts_are_thin_shells():
+    """A script parses its command line and calls the packages: no classes, no long helpers."""
+    for path in (ROOT / "scripts").glob("*.py"):
+        tree = ast.parse(path.read_text())
+        classes = [node.name for node in tree.body if isinstance(node, ast.ClassDef)]
+        assert not classes, f"{path.name} defines {classes}: put them in a package"

@@ -1,0 +1,66 @@
+# The study's HRE (sb3_rlhg.study reads this file): from the study's pi_0, as many steps as RLHG.
+
+rlhg/KAZ-v0:
+  n_envs: 4
+  n_timesteps: 150000
+  policy: MlpPolicy
+  alpha: 2.0
+  beta: 0.8
+  n_steps: 512
+  batch_size: 256
+  n_epochs: 4
+  ent_coef: 0.01
+  learning_rate: 0.0003
+  human_learning_rate: 0.001
+  env_kwargs:
+    partner: novice
+    filler: pretrained
+rlhg/Tag-v0:
+  n_envs: 4
+  n_timesteps: 150000
+  policy: MlpPolicy
+  alpha: 2.0
+  beta: 0.8
+  n_steps: 512
+  batch_size: 256
+  n_epochs: 4
+  ent_coef: 0.01
+  learning_rate: 0.0003
+  human_learning_rate: 0.001
+  env_kwargs:
+    partner: novice
+    filler: pretrained
+rlhg/Overcooked-cramped_room-v0:
+  n_envs: 4
+  n_timesteps: 100000
+  policy: MlpPolicy
+  alpha: 2.0
+  beta: 0.8
+  n_steps: 400
+  batch_size: 400
+  n_epochs: 4
+  ent_coef: 0.01
+  learning_rate: 0.0003
+  human_learning_rate: 0.001
+  env_kwargs:
+    partner: runs/overcooked_clones/cramped_room/bc.zip
+    partner_deterministic: false
+    reward_shaping: 1.0
+    filler: pretrained
+rlhg/Overcooked-coordination_ring-v0:
+  n_envs: 4
+  n_timesteps: 100000
+  policy: MlpPolicy
+  alpha: 2.0
+  beta: 0.8
+  n_steps: 400
+  batch_size: 400
+  n_epochs: 4
+  ent_coef: 0.01
+  learning_rate: 0.0003
+  human_learning_rate: 0.001
+  env_kwargs:
+    partner: runs/overcooked_clones/coordination_ring/bc.zip
+    partner_deterministic: false
+    reward_shaping: 1.0
+    filler: pretrained

@@ -1,0 +1,52 @@
+# The study's pi_0 (sb3_rlhg.study reads this file): PPO with the training partner; n_timesteps is the pretraining budget.
+
+rlhg/KAZ-v0:
+  n_envs: 4
+  n_timesteps: 300000
+  policy: MlpPolicy
+  n_steps: 512
+  batch_size: 256
+  n_epochs: 4
+  ent_coef: 0.01
+  learning_rate: 0.0003
+  env_kwargs:
+    partner: novice
+rlhg/Tag-v0:
+  n_envs: 4
+  n_timesteps: 300000
+  policy: MlpPolicy
+  n_steps: 512
+  batch_size: 256
+  n_epochs: 4
+  ent_coef: 0.01
+  learning_rate: 0.0003
+  env_kwargs:
+    partner: novice
+rlhg/Overcooked-cramped_room-v0:
+  n_envs: 4
+  n_timesteps: 250000
+  policy: MlpPolicy
+  init_policy_from: runs/overcooked_clones/cramped_room/bc.zip
+  n_steps: 400
+  batch_size: 400
+  n_epochs: 4
+  ent_coef: 0.01
+  learning_rate: 0.0003
+  env_kwargs:
+    partner: runs/overcooked_clones/cramped_room/bc.zip
+    partner_deterministic: false
+    reward_shaping: 1.0
+rlhg/Overcooked-coordination_ring-v0:
+  n_envs: 4
+  n_timesteps: 250000
+  policy: MlpPolicy
+  init_policy_from: runs/overcooked_clones/coordination_ring/bc.zip
+  n_steps: 400
+  batch_size: 400
+  n_epochs: 4
+  ent_coef: 0.01
+  learning_rate: 0.0003
+  env_kwargs:
+    partner: runs/overcooked_clones/coordination_ring/bc.zip
+    partner_deterministic: false
+    reward_shaping: 1.0

@@ -1,0 +1,80 @@
+# The study's RLHG (sb3_rlhg.study reads this file): from the study's pi_0 (pretrained_agent is set per run);
+# n_timesteps is every continuation's budget (PPO continued and HRE run as many), primitive_value_timesteps Stage I's.
+# human_learning_rate 1e-3 with 10 Stage I epochs: V_phi's explained variance, see docs/results.md.
+
+rlhg/KAZ-v0:
+  n_envs: 4
+  n_timesteps: 150000
+  policy: MlpPolicy
+  primitive_value_timesteps: 30000
+  primitive_value_epochs: 10
+  alpha: 2.0
+  human_advantage: gain
+  beta: 0.8
+  n_steps: 512
+  batch_size: 256
+  n_epochs: 4
+  ent_coef: 0.01
+  learning_rate: 0.0003
+  human_learning_rate: 0.001
+  env_kwargs:
+    partner: novice
+    filler: pretrained
+rlhg/Tag-v0:
+  n_envs: 4
+  n_timesteps: 150000
+  policy: MlpPolicy
+  primitive_value_timesteps: 30000
+  primitive_value_epochs: 10
+  alpha: 2.0
+  human_advantage: gain
+  beta: 0.8
+  n_steps: 512
+  batch_size: 256
+  n_epochs: 4
+  ent_coef: 0.01
+  learning_rate: 0.0003
+  human_learning_rate: 0.001
+  env_kwargs:
+    partner: novice
+    filler: pretrained
+rlhg/Overcooked-cramped_room-v0:
+  n_envs: 4
+  n_timesteps: 100000
+  policy: MlpPolicy
+  primitive_value_timesteps: 20000
+  primitive_value_epochs: 10
+  alpha: 2.0
+  human_advantage: gain
+  beta: 0.8
+  n_steps: 400
+  batch_size: 400
+  n_epochs: 4
+  ent_coef: 0.01
+  learning_rate: 0.0003
+  human_learning_rate: 0.001
+  env_kwargs:
+    partner: runs/overcooked_clones/cramped_room/bc.zip
+    partner_deterministic: false
+    reward_shaping: 1.0
+    filler: pretrained
+rlhg/Overcooked-coordination_ring-v0:
+  n_envs: 4
+  n_timesteps: 100000
+  policy: MlpPolicy
+  primitive_value_timesteps: 20000
+  primitive_value_epochs: 10
+  alpha: 2.0
+  human_advantage: gain
+  beta: 0.8
+  n_steps: 400
+  batch_size: 400
+  n_epochs: 4
+  ent_coef: 0.01
+  learning_rate: 0.0003
+  human_learning_rate: 0.001
+  env_kwargs:
+    partner: runs/overcooked_clones/coordination_ring/bc.zip
+    partner_deterministic: false
+    reward_shaping: 1.0
+    filler: pretrained
