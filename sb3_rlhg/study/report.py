@@ -11,6 +11,7 @@ import numpy as np
 import pandas as pd
 
 from sb3_rlhg.study.runs import AGENTS, GAMES, ROOT, evaluates_by_argmax
+from sb3_rlhg.study.runs import budgets as study_budgets
 
 #: Carroll et al. 2019, "On the Utility of Learning about Humans for Human-AI Coordination" (NeurIPS,
 #: arXiv:1910.05789), Figure 4: mean reward per 400-step episode with the H_proxy model (20 per soup),
@@ -290,7 +291,7 @@ def write_report(out: pathlib.Path, summary: dict) -> None:
         "",
     ]
     for game, game_summary in summary["games"].items():
-        budgets = GAMES[game]
+        budgets = {**GAMES[game], **study_budgets(game)}
         finished, planned = game_summary["runs_finished"], game_summary["runs_planned"]
         lines += [f"# {game}", ""]
         lines += [

@@ -9,14 +9,15 @@ import sys
 import time
 from dataclasses import dataclass, field
 
+from sb3_rlhg.experiment import zoo_entry
 from sb3_rlhg.files import write_json_atomic
 
 #: the checkout: the study runs the zoo CLI there, with its zoo_configs/, and publishes to its results/ and docs/
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 
-#: Per game: the gymnasium id, the step budgets (pretraining, extra steps for every continuation, Stage I),
-#: the partner the agents train with, the partners they are evaluated with, and the headline evaluation partner.
-SCRIPTED = {"train": {"partner": "novice"}, "eval": {"novice": {"partner": "novice"}, "expert": {"partner": "expert"}}}
+#: Per game: the gymnasium id, the partners the agents are evaluated with, the headline evaluation partner and the
+#: evaluation mode. The hyperparameters, budgets and training partners are the study's zoo YAML files (STUDY_CONFIGS).
+SCRIPTED = {"eval": {"novice": {"partner": "novice"}, "expert": {"partner": "expert"}}}
 CLONES = "runs/overcooked_clones"  # scripts/clone_overcooked_humans.py writes <layout>/bc.zip and h_proxy.zip here
 
 
@@ -24,14 +25,9 @@ def _overcooked(layout: str) -> dict:
     clone = {"partner_deterministic": False}  # behaviour-cloned humans sample their actions
     return {
         "env": f"rlhg/Overcooked-{layout}-v0",
-        # Smaller budgets than KAZ/Tag: Overcooked steps at ~970/s here (the BC partner is an MLP forward per step),
-        # and two layouts x 5 seeds had to fit beside the KAZ/Tag study on 2 cores in one session.
-        "pretrain": 250_000,
-        "extra": 100_000,
-        "stage1": 20_000,
         "layout": layout,
-        # Carroll et al.'s protocol: train with BC (cloned from the train trials), evaluate with H_proxy (test trials).
-        "train": {"partner": f"{CLONES}/{layout}/bc.zip", **clone, "reward_shaping": 1.0},
+        # Carroll et al.'s protocol: train with BC (cloned from the train trials: zoo_configs/study), evaluate with
+        # H_proxy (test trials).
         "eval": {"H_proxy": {"partner": f"{CLONES}/{layout}/h_proxy.zip", **clone}},
         # Stochastic agents, as Carroll et al. evaluate: an argmax policy gets stuck in Overcooked (PPO from the BC
         # clone, 62k steps: 3.75 soups with H_proxy deterministic against 5.08 sampled, 12 episodes each).
@@ -43,20 +39,46 @@ def _overcooked(layout: str) -> dict:
 GAMES = {
     "KAZ": {
         "env": "rlhg/KAZ-v0",
-        "pretrain": 300_000,
-        "extra": 150_000,
-        "stage1": 30_000,
         **SCRIPTED,
         # Sampled actions: argmax misleads on KAZ (seed 0's PPO continued: 12.9 task by argmax against 28.0 sampled
         # and 26-32 on its training curve; results/eval_mode_KAZ.json). The argmax files are kept as _argmax.json.
         "eval_deterministic": False,
         "headline": "novice",
     },
-    "Tag": {"env": "rlhg/Tag-v0", "pretrain": 300_000, "extra": 150_000, "stage1": 30_000, **SCRIPTED, "headline": "novice"},
+    "Tag": {"env": "rlhg/Tag-v0", **SCRIPTED, "headline": "novice"},
     "Overcooked-cramped_room": _overcooked("cramped_room"),
     "Overcooked-coordination_ring": _overcooked("coordination_ring"),
 }
 AGENTS = ("ppo_pretrained", "ppo_continued", "hre", "rlhg")
+#: The study's hyperparameters, budgets and training partners: zoo YAML files, one per algorithm. PPO's
+#: n_timesteps is the pretraining budget; RLHG's is every continuation's (PPO continued and HRE run as many).
+STUDY_CONFIGS = ROOT / "zoo_configs" / "study"
+
+
+def config(game: str, algo: str) -> dict:
+    """The study's zoo YAML entry of ``game`` for ``algo`` (``ppo``, ``rlhg``, ``hre``)."""
+    return zoo_entry(STUDY_CONFIGS / f"{algo}.yml", GAMES[game]["env"])
+
+
+def budgets(game: str) -> dict[str, int]:
+    """``pretrain`` (PPO), ``extra`` (every continuation) and ``stage1`` (RLHG's Stage I) steps of ``game``."""
+    ppo, rlhg = config(game, "ppo"), config(game, "rlhg")
+    return {
+        "pretrain": int(ppo["n_timesteps"]),
+        "extra": int(rlhg["n_timesteps"]),
+        "stage1": int(rlhg["primitive_value_timesteps"]),
+    }
+
+
+def settings(run: "Run") -> tuple[dict, dict]:
+    """
+    The env kwargs and algorithm arguments ``run`` trains with: its YAML entry with the run's overrides, combined as
+    the zoo CLI combines them (``--env-kwargs`` replaces the YAML's ``env_kwargs``; ``-params`` update the rest).
+    """
+    entry = config(run.game, run.algo)
+    env_kwargs = dict(run.env_kwargs) if run.env_kwargs else dict(entry.get("env_kwargs") or {})
+    params = {key: value for key, value in entry.items() if key not in ("n_envs", "n_timesteps", "policy", "env_kwargs")}
+    return env_kwargs, {**params, **run.params}
 
 
 def evaluates_by_argmax(game: str) -> bool:
@@ -85,39 +107,23 @@ def runs_for(game: str, seed: int, ablations: bool, diagnostics: bool = False) -
     The study's runs for one game and seed; the pretraining run comes first. ``ablations`` adds the
     ablation runs, ``diagnostics`` the runs that test a finding on every seed (the ablation game's).
     """
-    # V_phi, V_omega and V_H fit well at lr 1e-3 (Stage I with 10 epochs): measured on CoinShare, where V_phi's
-    # explained variance rose from 0.16-0.32 (lr 3e-4, 4 epochs) to 0.83-0.87. HRE gets the same human learning rate.
-    human = {"human_learning_rate": 1e-3}
-    stage1 = {"primitive_value_epochs": 10}
-    novice = dict(GAMES[game]["train"])  # the training partner (the novice, or Overcooked's BC clone)
-    gated = {**novice, "filler": "pretrained"}  # agent-only episodes: the frozen pi_0 plays the seat
+    novice = dict(config(game, "ppo")["env_kwargs"])  # the training partner (the novice, or Overcooked's BC clone)
     runs = [
-        Run(game, seed, "ppo_pretrained", "ppo", env_kwargs=novice),
-        Run(game, seed, "ppo_continued", "ppo", env_kwargs=novice, start_from_pretrained=True),
-        Run(game, seed, "hre", "hre", params={"beta": 0.8, **human}, env_kwargs=gated, start_from_pretrained=True),
-        Run(game, seed, "rlhg", "rlhg", {"beta": 0.8, **human, **stage1}, env_kwargs=gated, start_from_pretrained=True),
+        Run(game, seed, "ppo_pretrained", "ppo"),
+        Run(game, seed, "ppo_continued", "ppo", start_from_pretrained=True),
+        Run(game, seed, "hre", "hre", start_from_pretrained=True),
+        Run(game, seed, "rlhg", "rlhg", start_from_pretrained=True),
     ]
     if ablations:
         runs += [
-            Run(
-                game,
-                seed,
-                "rlhg_positive_gain",
-                "rlhg",
-                {"beta": 0.8, "human_advantage": "positive_gain", **human, **stage1},
-                gated,
-                True,
-            ),
-            *[
-                Run(game, seed, f"rlhg_alpha{a}", "rlhg", {"beta": 0.8, "alpha": float(a), **human, **stage1}, gated, True)
-                for a in (0, 1, 4)
-            ],
-            Run(game, seed, "rlhg_beta1", "rlhg", {"beta": 1.0, **human, **stage1}, novice, True),
+            Run(game, seed, "rlhg_positive_gain", "rlhg", {"human_advantage": "positive_gain"}, start_from_pretrained=True),
+            *[Run(game, seed, f"rlhg_alpha{a}", "rlhg", {"alpha": float(a)}, start_from_pretrained=True) for a in (0, 1, 4)],
+            # no agent-only episodes: the training partner only (no filler)
+            Run(game, seed, "rlhg_beta1", "rlhg", {"beta": 1.0}, novice, True),
         ]
     if diagnostics:
         # V_H warm-started from V_phi after Stage I (a diagnosis of the cold-start human critic, see docs/results.md)
-        warm = {"beta": 0.8, "warm_start_human_critic": True, **human, **stage1}
-        runs.append(Run(game, seed, "rlhg_warm", "rlhg", warm, gated, True))
+        runs.append(Run(game, seed, "rlhg_warm", "rlhg", {"warm_start_human_critic": True}, start_from_pretrained=True))
     return runs
 
 
@@ -144,10 +150,9 @@ def final_zip(run: Run, out: pathlib.Path) -> pathlib.Path:
 
 
 def command(run: Run, out: pathlib.Path, scale: float) -> list[str]:
-    budgets = GAMES[run.game]
-    steps = budgets["pretrain"] if run.name == "ppo_pretrained" else budgets["extra"]
-    conf = ROOT / "zoo_configs" / f"{run.algo}.yml"
-    cmd = [sys.executable, "-m", "sb3_rlhg.train", "--algo", run.algo, "--env", budgets["env"], "-conf", str(conf)]
+    steps = budgets(run.game)["pretrain" if run.name == "ppo_pretrained" else "extra"]
+    conf = STUDY_CONFIGS / f"{run.algo}.yml"
+    cmd = [sys.executable, "-m", "sb3_rlhg.train", "--algo", run.algo, "--env", GAMES[run.game]["env"], "-conf", str(conf)]
     cmd += ["-n", str(max(int(steps * scale), 1)), "-f", str(run.folder(out)), "--seed", str(run.seed), "--num-threads", "1"]
     cmd += ["--eval-freq", "-1", "--progress"] if sys.stdout.isatty() else ["--eval-freq", "-1"]
     params = dict(run.params)
@@ -157,7 +162,7 @@ def command(run: Run, out: pathlib.Path, scale: float) -> list[str]:
     elif run.start_from_pretrained:
         params["pretrained_agent"] = str(pretrained)
         if run.algo == "rlhg":
-            params["primitive_value_timesteps"] = max(int(budgets["stage1"] * scale), 1)
+            params["primitive_value_timesteps"] = max(int(budgets(run.game)["stage1"] * scale), 1)
     if params:
         cmd += ["-params", *[f"{key}:{_cli_value(value)}" for key, value in params.items()]]
     if run.env_kwargs:

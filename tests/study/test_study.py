@@ -172,7 +172,10 @@ def test_find_run_returns_the_studys_own_run_and_names_the_choices():
     from sb3_rlhg.study import runs as study
 
     rlhg = study.find_run("KAZ", 3, "rlhg")
-    assert (rlhg.algo, rlhg.seed, rlhg.params["beta"], rlhg.env_kwargs["filler"]) == ("rlhg", 3, 0.8, "pretrained")
+    env_kwargs, params = study.settings(rlhg)  # the study's YAML with the run's overrides
+    assert (rlhg.algo, rlhg.seed, params["beta"], env_kwargs["filler"]) == ("rlhg", 3, 0.8, "pretrained")
+    beta1_env, beta1 = study.settings(study.find_run("Tag", 0, "rlhg_beta1"))
+    assert beta1["beta"] == 1.0 and "filler" not in beta1_env and beta1["human_learning_rate"] == 1e-3
     assert study.find_run("Tag", 0, "ppo_continued").algo == "ppo"
     with pytest.raises(ValueError, match="no run 'rlhg_gamma'.*rlhg_warm"):
         study.find_run("Tag", 0, "rlhg_gamma")

@@ -33,7 +33,7 @@ def play(game: str, seed: int, episodes: int, out: pathlib.Path, filler: str = "
     rlhg = study.find_run(game, seed, "rlhg")
     model = RLHG.load(study.final_zip(rlhg, out), device="cpu")
     pretrained = str(study.final_zip(study.find_run(game, seed, "ppo_pretrained"), out))
-    train_partner = {key: value for key, value in rlhg.env_kwargs.items() if key != "filler"}  # as RLHG trained
+    train_partner = {key: value for key, value in study.settings(rlhg)[0].items() if key != "filler"}  # as RLHG trained
     row: dict[str, float] = {"seed": seed}
     agent_only = {"filler": filler, "beta": 0.0}  # every episode agent-only
     for label, extra in (("agent_only", agent_only), ("human_agent", {})):

@@ -37,17 +37,18 @@ def main() -> None:
         raise FileNotFoundError(f"{pretrained} does not exist: run scripts/study.py --games {args.game} first")
     # The study's RLHG run: its partner and filler, and its beta (an env kwarg) and Stage I params.
     rlhg = study.find_run(args.game, args.seed, "rlhg")
-    params = dict(rlhg.params)
-    env_kwargs = resolve_partners({**rlhg.env_kwargs, "beta": params.pop("beta")}, str(pretrained))
+    env_kwargs, params = study.settings(rlhg)
+    params.pop("primitive_value_timesteps", None)
+    env_kwargs = resolve_partners({**env_kwargs, "beta": params.pop("beta")}, str(pretrained))
     env = make_vec_env(game["env"], n_envs=4, seed=args.seed, env_kwargs=env_kwargs)
     model = RLHG.from_pretrained(str(pretrained), env, seed=args.seed, verbose=0, **params)
     curve = []
     for chunk in range(1, args.chunks + 1):
         evs = []
-        for _ in range(game["stage1"] // (model.n_steps * model.n_envs)):
+        for _ in range(study.budgets(args.game)["stage1"] // (model.n_steps * model.n_envs)):
             model.estimate_primitive_value(model.n_steps * model.n_envs)
             evs.append(model.primitive_value_explained_variance)
-        steps = chunk * game["stage1"]
+        steps = chunk * study.budgets(args.game)["stage1"]
         curve.append({"stage1_steps": steps, "explained_variance_last3": float(np.mean(evs[-3:]))})
         ev = curve[-1]["explained_variance_last3"]
         print(f"{args.game} seed {args.seed}: Stage I {steps:7d} steps, V_phi EV (last 3 rollouts) {ev:.3f}", flush=True)
