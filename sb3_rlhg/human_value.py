@@ -26,7 +26,7 @@ class HumanValueModule(nn.Module):
     - ``V_H(s)``: the current-policy human critic, its own MLP; bootstraps the human return.
 
     :param observation_space: the agent's observation space (``Box`` or ``Discrete``)
-    :param n_goals: number of human goals K
+    :param n_human_goals: number of human goals K
     :param net_arch: hidden layer sizes of the ``V_φ`` trunk and of ``V_H``
     :param gain_net_arch: hidden layer sizes of the ``V_ω`` head on the trunk features
     :param learning_rate: Adam learning rate of the module's own optimiser
@@ -37,7 +37,7 @@ class HumanValueModule(nn.Module):
     def __init__(
         self,
         observation_space: spaces.Space,
-        n_goals: int,
+        n_human_goals: int,
         net_arch: list[int] | None = None,
         gain_net_arch: list[int] | None = None,
         learning_rate: float = 3e-4,
@@ -53,17 +53,17 @@ class HumanValueModule(nn.Module):
         net_arch = [64, 64] if net_arch is None else list(net_arch)
         gain_net_arch = [64] if gain_net_arch is None else list(gain_net_arch)
         self.observation_space = observation_space
-        self.n_goals = n_goals
+        self.n_human_goals = n_human_goals
         self.normalize_images = normalize_images
         obs_dim = get_flattened_obs_dim(observation_space)
         trunk_dim = net_arch[-1] if net_arch else obs_dim
 
         self.primitive_trunk = nn.Sequential(*create_mlp(obs_dim, -1, net_arch, activation_fn))
-        self.primitive_head = nn.Linear(trunk_dim, n_goals)
-        self.gain_head = nn.Sequential(*create_mlp(trunk_dim, n_goals, gain_net_arch, activation_fn))
+        self.primitive_head = nn.Linear(trunk_dim, n_human_goals)
+        self.gain_head = nn.Sequential(*create_mlp(trunk_dim, n_human_goals, gain_net_arch, activation_fn))
         # Start V_ω near zero (softplus(-2) = 0.13): the agent has shown no positive gain yet.
         nn.init.constant_(self.gain_head[-1].bias, -2.0)
-        self.human_critic = nn.Sequential(*create_mlp(obs_dim, n_goals, net_arch, activation_fn))
+        self.human_critic = nn.Sequential(*create_mlp(obs_dim, n_human_goals, net_arch, activation_fn))
         self.optimizer = th.optim.Adam(self.parameters(), lr=learning_rate)
 
     def _flat_obs(self, obs: th.Tensor) -> th.Tensor:

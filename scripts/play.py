@@ -47,7 +47,6 @@ QUESTIONS = {
     "expected": "It behaved as I expected",
     "again": "I would play with it again",
 }
-SESSION_FORMAT = "sb3-rlhg-session"
 SESSION_VERSION = 1
 _CODE_ALPHABET = "ABCDEFGHJKLMNPQRSTUVWXYZ23456789"  # no 0/O, 1/I look-alikes
 _GAMES = ("kaz", "tag")
@@ -193,7 +192,7 @@ def play(args: argparse.Namespace) -> Path:
     import pygame
 
     from wrappers import PolicyPartner, SingleAIEnv
-    from wrappers.demos.recording import DemonstrationError, DemoRecorder, load_demonstrations
+    from wrappers.demos.recording import SESSION_FORMAT, DemonstrationError, DemoRecorder, load_demonstrations
     from wrappers.partners.keyboard import KEY_HELP, KeyboardPartner
 
     demos_path = args.demos or args.out_dir / f"demos_{args.game}.npz"
@@ -244,7 +243,7 @@ def play(args: argparse.Namespace) -> Path:
     clock = pygame.time.Clock()
     print(f"Playing {args.game} with agent {code}. {KEY_HELP[args.game]}; ESC quits.")
 
-    human_return = np.zeros(embedded.num_goals)
+    human_return = np.zeros(embedded.n_human_goals)
     task_return, steps = 0.0, 0
     terminated = truncated = quit_early = False
     started = time.monotonic()

@@ -18,7 +18,8 @@ from typing import Any
 
 import numpy as np
 
-SESSION_FORMAT = "sb3-rlhg-session"
+from wrappers.demos.recording import SESSION_FORMAT
+
 ITEMS = ("helped", "enjoyed", "expected", "again")
 
 

@@ -98,7 +98,8 @@ class PartnerEmbeddedEnv(ParallelEnv):
             "render_fps": self._env.metadata.get("render_fps"),
         }
         self.render_mode = getattr(self._env, "render_mode", None)
-        self.num_goals = game.num_goals
+        #: number of human goals K (the length of ``info["human_reward"]``); RLHG reads it
+        self.n_human_goals = game.n_human_goals
         self.max_cycles = game.max_cycles
         self.human_present = True
         self._rng = np.random.default_rng()
@@ -120,11 +121,6 @@ class PartnerEmbeddedEnv(ParallelEnv):
         :param observer: the callback
         """
         self._seat_observers.append(observer)
-
-    @property
-    def n_human_goals(self) -> int:
-        """Number of human goals K (the length of ``info["human_reward"]``); RLHG reads it."""
-        return self.num_goals
 
     def _make_partner(self, spec: Any, role: str) -> Any:
         if isinstance(spec, str):
@@ -178,7 +174,7 @@ class PartnerEmbeddedEnv(ParallelEnv):
         self.agents = [a for a in self._env.agents if a in self._observation_spaces]
         for observer in self._seat_observers:
             observer({"kind": "reset", "seed": game_seed, "human_present": self.human_present})
-        zeros = np.zeros(self.num_goals, dtype=np.float32)
+        zeros = np.zeros(self.n_human_goals, dtype=np.float32)
         return {a: self._ai_obs(obs[a]) for a in self.agents}, {a: self._info(zeros) for a in self.agents}
 
     def _human_action(self) -> Any:

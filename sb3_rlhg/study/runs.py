@@ -29,8 +29,7 @@ def _overcooked(layout: str) -> dict:
         # Carroll et al.'s protocol: train with BC (cloned from the train trials: zoo_configs/study), evaluate with
         # H_proxy (test trials).
         "eval": {"H_proxy": {"partner": f"{CLONES}/{layout}/h_proxy.zip", **clone}},
-        # Stochastic agents, as Carroll et al. evaluate: an argmax policy gets stuck in Overcooked (PPO from the BC
-        # clone, 62k steps: 3.75 soups with H_proxy deterministic against 5.08 sampled, 12 episodes each).
+        # Stochastic agents, as Carroll et al. evaluate: an argmax policy gets stuck in Overcooked (docs/findings.md).
         "eval_deterministic": False,
         "headline": "H_proxy",
     }
@@ -40,8 +39,7 @@ GAMES = {
     "KAZ": {
         "env": "rlhg/KAZ-v0",
         **SCRIPTED,
-        # Sampled actions: argmax misleads on KAZ (seed 0's PPO continued: 12.9 task by argmax against 28.0 sampled
-        # and 26-32 on its training curve; results/eval_mode_KAZ.json). The argmax files are kept as _argmax.json.
+        # Sampled actions: argmax misleads on KAZ (docs/findings.md). The argmax files are kept as _argmax.json.
         "eval_deterministic": False,
         "headline": "novice",
     },

@@ -1,6 +1,7 @@
 """Stage I recovers the closed-form primitive value; Stage II's gain does what the paper says."""
 
 import numpy as np
+import pytest
 from helpers import policy_probs
 from stable_baselines3 import PPO
 from stable_baselines3.common.env_util import make_vec_env
@@ -10,6 +11,7 @@ from sb3_rlhg.envs import HELP, LEAVE, TAKE
 from sb3_rlhg.evaluation import evaluate_human_gain
 
 
+@pytest.mark.trains
 def test_stage_one_converges_to_the_closed_form_primitive_value():
     env = make_vec_env(CoinShareEnv, n_envs=4, seed=0)
     model = RLHG(
@@ -43,6 +45,7 @@ def test_stage_one_converges_to_the_closed_form_primitive_value():
     assert model.primitive_value_explained_variance > 0.3
 
 
+@pytest.mark.trains
 def test_gain_leaves_the_coin_when_the_human_can_take_it_and_helps_when_it_cannot():
     """The spec's behavioural property, on one seed (several seeds: scripts/benchmark_learning.py)."""
     hyperparameters = {"n_steps": 256, "batch_size": 256, "n_epochs": 4, "learning_rate": 1e-3}

@@ -44,3 +44,20 @@ def test_gate_rejects_mismatched_policies(pi0):
         AdaptiveTaskGate(CoinShareEnv(task_gate=False), PPO("MlpPolicy", CoinShareEnv(task_gate=True)), 0.0)
     with pytest.raises(TypeError, match="actor-critic"):
         AdaptiveTaskGate(CoinShareEnv(task_gate=True), object(), 0.0)
+
+
+def test_readme_example_on_kaz():
+    """The README's example: the gate follows pi_0's task value on a real game."""
+    import gymnasium as gym
+    import numpy as np
+    from stable_baselines3 import PPO
+
+    import wrappers
+
+    pi0 = PPO("MlpPolicy", gym.make("rlhg/KAZ-v0", partner="novice"), seed=0)
+    base = gym.make("rlhg/KAZ-v0", partner="novice", task_gate=True)
+    obs, _ = wrappers.AdaptiveTaskGate(base, pi0, danger_value=-1e9).reset(seed=0)
+    assert obs[-1] == 1.0  # never in danger: the human is enhanced
+    env = wrappers.AdaptiveTaskGate(gym.make("rlhg/KAZ-v0", partner="novice", task_gate=True), pi0, danger_value=1e9)
+    obs, _ = env.reset(seed=0)
+    assert obs[-1] == 0.0 and np.isfinite(env.last_task_value)  # always in danger: play for the task

@@ -34,6 +34,7 @@ def record(game: str, partner: str, episodes: int, first_seed: int, **game_kwarg
     return recorder.demonstrations()
 
 
+@pytest.mark.trains
 def test_kaz_expert_clone_agrees_with_and_scores_like_the_expert(tmp_path) -> None:
     demos = record("kaz", "expert", episodes=50, first_seed=1000, max_cycles=KAZ_CYCLES)
     assert demos.n_episodes == 50

@@ -196,6 +196,7 @@ def test_one_episode_cannot_be_split(tag_file) -> None:
     assert np.isnan(behaviour_clone(demos, val_fraction=0.0, n_epochs=2).val_accuracy)
 
 
+@pytest.mark.trains
 def test_scripts_record_and_clone_from_the_command_line(tmp_path) -> None:
     demos = tmp_path / "kaz.npz"
     run = [sys.executable, str(ROOT / "scripts/record_demos.py"), "--game", "kaz", "--episodes", "3"]

@@ -64,6 +64,7 @@ def test_data_grids_are_the_trials_layouts():
             assert list(values) == [str(list(DATA_GRIDS[layout]))], layout
 
 
+@pytest.mark.trains
 @pytest.mark.parametrize("layout", LAYOUT_NAMES)
 def test_a_full_trial_replays_step_for_step(layout, trials):
     trial = trials["test", layout][0]

@@ -18,6 +18,7 @@ def run_script(name: str, *args: str, timeout: int = 300) -> str:
     return result.stdout
 
 
+@pytest.mark.trains
 @pytest.mark.parametrize("game", ["CoinShare", "Tag"])
 def test_quickstart_end_to_end(tmp_path, game):
     out = run_script(

@@ -5,6 +5,8 @@ import pathlib
 import subprocess
 import sys
 
+import pytest
+
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 
@@ -16,6 +18,7 @@ def run_study(out: pathlib.Path) -> str:
     return result.stdout
 
 
+@pytest.mark.trains
 def test_study_runs_summarises_and_resumes(tmp_path):
     first = run_study(tmp_path)
     for name in ("ppo_pretrained", "ppo_continued", "hre", "rlhg"):

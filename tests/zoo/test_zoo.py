@@ -97,6 +97,7 @@ def test_configs_cover_every_game_with_valid_keys(algo: str) -> None:
         assert all("primitive_value_timesteps" in entry and "human_advantage" in entry for entry in entries.values())
 
 
+@pytest.mark.trains
 def test_ppo_run_layout_and_human_logs(logs: pathlib.Path) -> None:
     run = logs / "ppo" / f"{TAG}_1"
     assert (run / f"{TAG}.zip").is_file() and (run / TAG / "config.yml").is_file()
@@ -110,6 +111,7 @@ def test_ppo_run_layout_and_human_logs(logs: pathlib.Path) -> None:
     assert table["human/ep_return_mean"].notna().any() and table["rollout/ep_rew_mean"].notna().any()
 
 
+@pytest.mark.trains
 def test_rlhg_from_pretrained_runs_stage_one_first(rlhg_run: pathlib.Path, logs: pathlib.Path) -> None:
     config = yaml.safe_load((rlhg_run / TAG / "config.yml").read_text())
     assert "beta" not in config and config["env_kwargs"]["beta"] == 0.8  # the YAML beta is the env's

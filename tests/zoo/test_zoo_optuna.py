@@ -54,6 +54,7 @@ def study_dir(tmp_path_factory: pytest.TempPathFactory) -> pathlib.Path:
     return folder
 
 
+@pytest.mark.trains
 def test_two_workers_share_one_journal_study(study_dir: pathlib.Path) -> None:
     trials = load_study(study_dir / "study.log").get_trials(states=[optuna.trial.TrialState.COMPLETE])
     # each worker ran its own --n-trials 2 against the shared study: 4 trials means both contributed

@@ -48,6 +48,8 @@ from sb3_rlhg.files import atomic_open
 
 FORMAT_NAME = "sb3-rlhg-demonstrations"
 FORMAT_VERSION = 1
+#: the ``format`` field of a play session file (``scripts/play.py`` writes them, ``scripts/summarize_sessions.py`` reads them)
+SESSION_FORMAT = "sb3-rlhg-session"
 ARRAY_KEYS = (
     "observations",
     "actions",
@@ -330,7 +332,7 @@ class DemoRecorder:
             "game": game.name,
             "seat": self.seat,
             "game_settings": {k: v for k, v in settings.items() if isinstance(v, (bool, int, float, str))},
-            "num_goals": int(game.num_goals),
+            "num_goals": int(game.n_human_goals),
             **describe_spaces(self.observation_space, self.action_space),
         }
         self.source = source if source is not None else repr(self.embedded.partner)

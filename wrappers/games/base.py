@@ -27,7 +27,7 @@ class Game:
     name: str = ""
     default_human_seat: str = ""
     #: number of human goals K (``human_reward`` has shape (K,))
-    num_goals: int = 1
+    n_human_goals: int = 1
 
     def __init__(self, max_cycles: int, env: ParallelEnv | None = None, render_mode: str | None = None) -> None:
         if isinstance(max_cycles, bool) or not isinstance(max_cycles, (int, np.integer)) or max_cycles <= 0:

@@ -61,7 +61,7 @@ class OvercookedGame(Game):
 
     name = "overcooked"
     default_human_seat = "player_0"
-    num_goals = 2
+    n_human_goals = 2
 
     def __init__(
         self,
