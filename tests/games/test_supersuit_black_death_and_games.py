@@ -172,7 +172,7 @@ def test_partner_embedded_games(game, game_kwargs, black_death):
         env_kwargs=game_kwargs,
         black_death=black_death,
     )
-    n_goals = venv.get_attr("num_goals")[0]
+    n_goals = venv.get_attr("n_human_goals")[0]
     venv.reset()
     # VecMonitor keeps its own (empty) reset_infos, as every SB3 VecEnvWrapper does: read the adapter's.
     assert all(info["human_reward"].shape == (n_goals,) for info in venv.unwrapped.reset_infos)
