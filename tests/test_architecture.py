@@ -98,8 +98,10 @@ def test_no_sys_path_edits():
 
 
 def test_scripts_are_thin_shells():
-    """A script parses its command line and calls the packages: no classes, no long helpers."""
+    """A script parses its command line and calls the packages: it defines at most a main(), no classes or helpers."""
     for path in (ROOT / "scripts").glob("*.py"):
         tree = ast.parse(path.read_text())
-        classes = [node.name for node in tree.body if isinstance(node, ast.ClassDef)]
-        assert not classes, f"{path.name} defines {classes}: put them in a package"
+        defined = [
+            node.name for node in tree.body if isinstance(node, (ast.ClassDef, ast.FunctionDef)) and node.name != "main"
+        ]
+        assert not defined, f"{path.name} defines {defined}: put them in a package"

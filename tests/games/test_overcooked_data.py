@@ -3,7 +3,6 @@
 import dataclasses
 import importlib.util
 import json
-import pathlib
 import pickle
 
 import numpy as np
@@ -27,12 +26,8 @@ from wrappers.overcooked.env import DATA_GRIDS, HumanDataGridworld, OvercookedGr
 
 
 def clone_script():
-    """scripts/clone_overcooked_humans.py as a module (scripts/ is not a package)."""
-    path = pathlib.Path(__file__).resolve().parents[2] / "scripts" / "clone_overcooked_humans.py"
-    spec = importlib.util.spec_from_file_location("clone_overcooked_humans", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    """The module behind scripts/clone_overcooked_humans.py."""
+    return importlib.import_module("wrappers.overcooked.clones")
 
 
 @pytest.fixture(scope="module")

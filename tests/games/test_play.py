@@ -25,10 +25,8 @@ HEADLESS = {"SDL_VIDEODRIVER": "dummy", "SDL_AUDIODRIVER": "dummy", "PYGAME_HIDE
 
 
 def load_script(name: str):
-    spec = importlib.util.spec_from_file_location(name, ROOT / "scripts" / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    """The module behind scripts/<name>.py."""
+    return importlib.import_module({"play": "wrappers.play.session", "summarize_sessions": "wrappers.play.sessions"}[name])
 
 
 @pytest.fixture(scope="module")

@@ -1,0 +1,150 @@
+"""Clone the 2019 Overcooked human trials into partners, by Carroll et al.'s protocol: ``BC`` and ``H_proxy``.
+
+    python scripts/clone_overcooked_humans.py --layout cramped_room --out-dir runs/overcooked_clones
+
+For each layout: every human trial is replayed through ``rlhg/Overcooked-<layout>-v0``'s game (an
+error if one does not replay exactly) and turned into demonstrations of both seats (pooled: the
+observations are player-centric, so a clone plays either seat); ``BC`` is behaviour-cloned from the
+train trials (the partner to train AI agents with) and ``H_proxy`` from the test trials (the partner to
+evaluate them with, never trained against). Written to ``<out-dir>/<layout>/``: ``bc.zip``,
+``h_proxy.zip`` (``PolicyPartner.load`` reads them) and ``report.json``, which holds, for each clone,
+the action agreement on held-out trials of its own split (an episode-wise split) and on all trials of
+the other split, and the soups per episode of BC+BC and BC+H_proxy playing together (sampling their
+actions, ``--episodes`` episodes of ``--horizon`` steps), beside the humans' own rate.
+
+Plain cross-entropy is the default, as in Carroll et al.; ``--class-weights balanced`` weights actions
+by inverse frequency (the data is 58 % "stay"), which lowers agreement but makes clones that stand still
+less and cook more (see the report).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import Any
+
+LAYOUTS = ("cramped_room", "asymmetric_advantages", "coordination_ring", "random0", "random3")
+
+
+def _agreement(policy: Any, demos: Any) -> float:
+    import torch as th
+
+    with th.no_grad():
+        logits = policy.get_distribution(th.as_tensor(demos.observations)).distribution.logits
+    return float((logits.argmax(dim=1).numpy() == demos.actions).mean())
+
+
+def clone_layout(layout: str, args: argparse.Namespace) -> dict[str, Any]:
+    """Build, save and evaluate BC and H_proxy for one layout; return the report."""
+    import numpy as np
+
+    from wrappers import PolicyPartner
+    from wrappers.demos.cloning import behaviour_clone, save_clone
+    from wrappers.overcooked import play_pair
+    from wrappers.overcooked.data import load_trials, pool_seats, trials_to_demonstrations
+
+    out_dir = args.out_dir / layout
+    out_dir.mkdir(parents=True, exist_ok=True)
+    settings = {"observation": args.observation, "counter_goals": args.counter_goals}
+    demos, trials = {}, {}
+    for split in ("train", "test"):
+        trials[split] = load_trials(split, layout, path=getattr(args, f"{split}_data"))[: args.trials]
+        per_seat = trials_to_demonstrations(trials[split], max_cycles=args.horizon, **settings)
+        demos[split] = pool_seats(per_seat)
+        if args.save_demos:
+            for seat, seat_demos in per_seat.items():
+                seat_demos.save(out_dir / f"demos_{split}_{seat}.npz")
+    report: dict[str, Any] = {"layout": layout, "settings": {**settings, "horizon": args.horizon}, "clones": {}}
+    for split, trial_list in trials.items():
+        scores = np.array([t.score for t in trial_list])
+        steps = np.array([t.n_steps for t in trial_list])
+        report[f"humans_{split}"] = {
+            "n_trials": len(trial_list),
+            "replayed_exactly": len(trial_list),  # trials_to_demonstrations raises otherwise
+            "score_mean": float(scores.mean()),
+            "soups_per_horizon": float((scores / 5 / steps).mean() * args.horizon),
+        }
+    net_arch = [int(x) for x in args.net_arch.split(",")]
+    paths = {}
+    for name, own, other in (("bc", "train", "test"), ("h_proxy", "test", "train")):
+        result = behaviour_clone(
+            demos[own],
+            net_arch=net_arch,
+            learning_rate=args.learning_rate,
+            n_epochs=args.epochs,
+            patience=args.patience,
+            val_fraction=args.val_fraction,
+            class_weights=None if args.class_weights == "none" else "balanced",
+            seed=args.seed,
+            progress_bar=not args.no_progress,
+        )
+        paths[name] = save_clone(out_dir / f"{name}.zip", result)
+        summary = result.summary()
+        report["clones"][name] = {
+            "trained_on": own,
+            "n_train_episodes": summary["n_train_episodes"],
+            "n_val_episodes": summary["n_val_episodes"],
+            "val_accuracy": summary["val_accuracy"],
+            "val_balanced_accuracy": summary["val_balanced_accuracy"],
+            f"{other}_accuracy": _agreement(result.policy, demos[other]),
+            "best_epoch": summary["best_epoch"],
+            "path": str(paths[name]),
+        }
+        print(
+            f"[{layout}] {name}: trained on {own} ({summary['n_train_episodes']} seat-episodes), "
+            f"held-out agreement {summary['val_accuracy']:.3f} on {summary['n_val_episodes']} {own} seat-episodes, "
+            f"{report['clones'][name][f'{other}_accuracy']:.3f} on all {other} trials -> {paths[name]}"
+        )
+    for pair in (("bc", "bc"), ("bc", "h_proxy")):
+        players = {
+            seat: PolicyPartner.load(str(paths[name]), deterministic=False)
+            for seat, name in zip(("player_0", "player_1"), pair, strict=True)
+        }
+        played = play_pair(layout, players, n_episodes=args.episodes, seed=args.seed, max_cycles=args.horizon, **settings)
+        soups = played["soups"]
+        key = "+".join(pair)
+        report[key] = {"soups_mean": float(soups.mean()), "soups_std": float(soups.std()), "episodes": args.episodes}
+        print(
+            f"[{layout}] {key}: {soups.mean():.2f} +- {soups.std():.2f} soups per {args.horizon}-step episode "
+            f"over {args.episodes} episodes (humans: {report['humans_test']['soups_per_horizon']:.2f})"
+        )
+    (out_dir / "report.json").write_text(json.dumps(report, indent=2))
+    return report
+
+
+def main(argv: list[str] | None = None) -> dict[str, Any]:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--layout", nargs="+", default=["cramped_room"], help=f"layouts, or 'all' ({', '.join(LAYOUTS)})")
+    parser.add_argument("--out-dir", type=Path, default=Path("runs/overcooked_clones"))
+    parser.add_argument("--observation", default="featurized", choices=["featurized", "lossless"])
+    parser.add_argument("--counter-goals", action="store_true", help="let the features see objects on counters")
+    parser.add_argument("--horizon", type=int, default=400, help="steps per self-play episode")
+    parser.add_argument("--episodes", type=int, default=10, help="self-play episodes per pair")
+    parser.add_argument("--net-arch", default="64,64", help="hidden layer sizes, comma-separated")
+    parser.add_argument("--learning-rate", type=float, default=3e-3)
+    parser.add_argument("--epochs", type=int, default=200, help="maximum epochs")
+    parser.add_argument("--patience", type=int, default=15, help="early stopping patience (epochs)")
+    parser.add_argument("--val-fraction", type=float, default=0.2, help="fraction of seat-episodes held out")
+    parser.add_argument("--class-weights", default="none", choices=["none", "balanced"])
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--train-data", type=Path, default=None, help="clean_train_trials.pickle (default: the package's)")
+    parser.add_argument("--test-data", type=Path, default=None, help="clean_test_trials.pickle (default: the package's)")
+    parser.add_argument("--trials", type=int, default=None, help="use only the first N trials of each split (quick checks)")
+    parser.add_argument("--save-demos", action="store_true", help="also write the demonstrations (.npz, per split and seat)")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    args = parser.parse_args(argv)
+    layouts = list(LAYOUTS) if args.layout == ["all"] else args.layout
+    unknown = [layout for layout in layouts if layout not in LAYOUTS]
+    if unknown:
+        parser.error(f"unknown layout(s) {unknown}: expected 'all' or some of {list(LAYOUTS)}")
+
+    import torch as th
+
+    th.set_num_threads(1)
+    from wrappers.overcooked.data import HumanDataError
+
+    try:
+        return {layout: clone_layout(layout, args) for layout in layouts}
+    except (HumanDataError, FileNotFoundError) as error:
+        raise SystemExit(f"error: {error}") from error
