@@ -71,8 +71,9 @@ class HumanSide:
         if episode_returns is not None and len(episode_returns) == self.n_envs:  # same envs: episodes carry on
             self._episode_human_return[:] = episode_returns
 
-    def _human_seed(self) -> int:
-        entropy = None if self.seed is None else [self.seed, 0x5EED]
+    def _human_seed(self, stream: int = 0) -> int:
+        """A seed of the human side's own (stream 0: the human module and its batches; 1: Stage I's action sampling)."""
+        entropy = None if self.seed is None else [self.seed, 0x5EED, stream] if stream else [self.seed, 0x5EED]
         return int(np.random.SeedSequence(entropy).generate_state(1)[0])
 
     def _human_estimates(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -190,22 +191,28 @@ class HumanSide:
         timesteps_before, episodes_before = self.num_timesteps, self._episode_num
         self.stage = "primitive"
         self._primitive_present_samples = 0
-        try:
-            total_timesteps, callback = self._setup_learn(total_timesteps, callback, True, tb_log_name, progress_bar)
-            callback.on_training_start(locals(), globals())
-            iteration = 0
-            assert self.env is not None
-            while self.num_timesteps < total_timesteps:
-                if not self.collect_rollouts(self.env, callback, self.rollout_buffer, n_rollout_steps=self.n_steps):
-                    break
-                iteration += 1
-                self._fit_primitive_value()
-                if log_interval is not None and iteration % log_interval == 0:
-                    self.dump_logs(iteration)
-            callback.on_training_end()
-        finally:
-            self.stage = "enhance"
-            self.num_timesteps, self._episode_num = timesteps_before, episodes_before
+        # Stage I leaves no trace on the training stream: its action sampling draws from a torch RNG of its own
+        # (forked, the global state restored after), and the training env is seeded again for Stage II's first reset.
+        with th.random.fork_rng(devices=[]):
+            th.manual_seed(self._human_seed(stream=1))
+            try:
+                total_timesteps, callback = self._setup_learn(total_timesteps, callback, True, tb_log_name, progress_bar)
+                callback.on_training_start(locals(), globals())
+                iteration = 0
+                assert self.env is not None
+                while self.num_timesteps < total_timesteps:
+                    if not self.collect_rollouts(self.env, callback, self.rollout_buffer, n_rollout_steps=self.n_steps):
+                        break
+                    iteration += 1
+                    self._fit_primitive_value()
+                    if log_interval is not None and iteration % log_interval == 0:
+                        self.dump_logs(iteration)
+                callback.on_training_end()
+            finally:
+                self.stage = "enhance"
+                self.num_timesteps, self._episode_num = timesteps_before, episodes_before
+        if self.seed is not None and self.env is not None:
+            self.env.seed(self.seed)
         if self._primitive_present_samples == 0:
             raise RuntimeError(
                 f"Stage I collected no step with the human present in {total_timesteps} timesteps (every step had "

@@ -1,6 +1,7 @@
 """``RLHG.from_pretrained``'s parts: which hyperparameters carry over, and copying ``pi_0``'s actor-critic exactly,
 widened with zero weights for the task-gate flag."""
 
+import copy
 from typing import Any
 
 import numpy as np
@@ -107,8 +108,43 @@ def widen_input_layers(
     return result
 
 
-def copy_pretrained_policy(model: Any, state: dict[str, th.Tensor], observation_space: spaces.Space, source: str = "") -> None:
-    """Load ``pi_0``'s actor-critic ``state`` into ``model``'s policy, its input layers widened for extra inputs."""
+def copy_pretrained_policy(
+    model: Any,
+    state: dict[str, th.Tensor],
+    observation_space: spaces.Space,
+    optimizer_state: dict[str, Any] | None = None,
+    source: str = "",
+) -> None:
+    """
+    Load ``pi_0``'s actor-critic ``state`` into ``model``'s policy, its input layers widened for extra inputs, and
+    ``pi_0``'s optimiser state when there is one (Adam's moments widened with zeros the same way), so that the model
+    continues ``pi_0``'s training exactly as ``PPO.load`` would.
+    """
     widened = widen_input_layers(state, model.policy.state_dict(), observation_space, model.observation_space, source)
     model.policy.load_state_dict(widened)
+    if optimizer_state is not None:
+        model.policy.optimizer.load_state_dict(_widen_optimizer_state(optimizer_state, list(model.policy.parameters())))
     model.from_pretrained_agent = True
+
+
+def _widen_optimizer_state(optimizer_state: dict[str, Any], parameters: list[th.Tensor]) -> dict[str, Any]:
+    """
+    A copy of an optimiser state dict whose per-parameter tensors (Adam's moments) are zero-padded to ``parameters``'
+    shapes. Copied, because ``load_state_dict`` keeps the tensors it is given and Adam updates them in place: the
+    pretrained agent's own optimiser must not train along.
+    """
+    per_parameter = {}
+    for index, entries in optimizer_state["state"].items():
+        target = parameters[int(index)]
+        padded = {}
+        for key, value in entries.items():
+            if isinstance(value, th.Tensor):
+                if value.ndim == target.ndim and value.shape != target.shape:
+                    grown = th.zeros_like(target)
+                    grown[tuple(slice(0, n) for n in value.shape)] = value
+                    value = grown
+                else:
+                    value = value.clone()
+            padded[key] = value
+        per_parameter[index] = padded
+    return {**optimizer_state, "state": per_parameter, "param_groups": copy.deepcopy(optimizer_state["param_groups"])}

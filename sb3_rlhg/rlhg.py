@@ -205,7 +205,7 @@ class RLHG(HumanSide, PPO):
         **kwargs: Any,
     ) -> SelfRLHG:
         """
-        Start RLHG from a self-centred agent ``pi_0``: its actor-critic is copied exactly.
+        Start RLHG from a self-centred agent ``pi_0``: its actor-critic and its optimiser state are copied exactly.
 
         The pretrained agent's PPO hyperparameters and ``policy_kwargs`` are the defaults; ``kwargs``
         override them. If ``env`` observes extra trailing inputs the agent never saw (the task-gate
@@ -231,7 +231,8 @@ class RLHG(HumanSide, PPO):
         defaults = {name: getattr(pretrained, name) for name in PPO_HYPERPARAMETERS}
         model = cls(pretrained.policy_class, env, **{**defaults, **kwargs})
         check_spaces(pretrained.observation_space, pretrained.action_space, model)
-        copy_pretrained_policy(model, pretrained.policy.state_dict(), pretrained.observation_space)
+        optimizer_state = pretrained.policy.optimizer.state_dict()
+        copy_pretrained_policy(model, pretrained.policy.state_dict(), pretrained.observation_space, optimizer_state)
         return model
 
     @classmethod
@@ -241,7 +242,8 @@ class RLHG(HumanSide, PPO):
         model = cls(policy_class, env, **{**defaults, **kwargs})
         observation_space = model_zip.space("observation_space")
         check_spaces(observation_space, model_zip.space("action_space"), model, bounds_known=False)
-        copy_pretrained_policy(model, model_zip.params["policy"], observation_space, source=model_zip.path)
+        optimizer_state = model_zip.params.get("policy.optimizer")
+        copy_pretrained_policy(model, model_zip.params["policy"], observation_space, optimizer_state, source=model_zip.path)
         return model
 
     # ------------------------------------------------------------------ rollouts

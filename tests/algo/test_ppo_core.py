@@ -54,3 +54,28 @@ def test_dual_clip_surrogate():
     dual = gain.clipped_surrogate(advantages, ratio, 0.2, 3.0)
     # Positive advantages and small ratios: PPO's objective; negative advantage with ratio 10: bounded by c * A.
     th.testing.assert_close(dual, th.tensor([0.5, 1.2, -0.8, -2.0, -3.0, -0.5]))
+
+
+@pytest.mark.parametrize("mode", ["gain", "positive_gain", "hre"])
+def test_from_pretrained_with_alpha_zero_continues_ppo_exactly(tmp_path, mode):
+    """From pi_0's zip, RLHG with alpha = 0 ends where PPO.load(zip) continued for the same steps does, in every mode:
+    the weights and optimiser state carry over, and Stage I leaves no trace (own RNG, the env seeded again)."""
+    pi0 = PPO("MlpPolicy", make_vec_env(CoinShareEnv, n_envs=2, seed=0), seed=0, **FAST_PPO).learn(256)
+    pi0.save(tmp_path / "pi0.zip")
+
+    continued = PPO.load(tmp_path / "pi0.zip", env=make_vec_env(CoinShareEnv, n_envs=2, seed=11), seed=5)
+    continued.learn(64 * 2 * 3)
+    ours = RLHG.from_pretrained(
+        tmp_path / "pi0.zip",
+        make_vec_env(CoinShareEnv, n_envs=2, seed=11),
+        seed=5,
+        alpha=0.0,
+        human_advantage=mode,
+        primitive_value_timesteps=128,
+    )
+    assert ours.policy.optimizer.state, "pi_0's optimiser state was not taken over"
+    ours.learn(64 * 2 * 3)
+    assert ours.primitive_value_fitted == (mode != "hre")
+    assert_same_policy(continued, ours)
+    for a, b in zip(continued.policy.optimizer.state.values(), ours.policy.optimizer.state.values(), strict=True):
+        th.testing.assert_close(a["exp_avg"], b["exp_avg"], rtol=0, atol=1e-6)

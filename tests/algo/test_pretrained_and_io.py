@@ -244,3 +244,37 @@ def test_resume_is_exact(pretrained, tmp_path, algo):
     assert list(resumed.human_ep_info_buffer) == list(straight.human_ep_info_buffer)
     assert len(straight.human_ep_info_buffer) > 0
     np.testing.assert_array_equal(resumed._episode_human_return, straight._episode_human_return)
+
+
+def test_from_pretrained_widens_the_optimiser_state_with_the_inputs(pretrained):
+    ppo, path = pretrained
+    model = RLHG.from_pretrained(path, make_vec_env(lambda: CoinShareEnv(beta=0.5, task_gate=True), n_envs=2, seed=1))
+    old = ppo.policy.optimizer.state_dict()["state"]
+    new = model.policy.optimizer.state_dict()["state"]
+    params = list(model.policy.parameters())
+    assert old.keys() == new.keys() and len(new) == len(params)
+    widened = 0
+    for index, param in enumerate(params):
+        moment, original = new[index]["exp_avg"], old[index]["exp_avg"]
+        assert moment.shape == param.shape
+        if original.shape != param.shape:  # an input layer: pi_0's moments, then zeros for the gate's column
+            widened += 1
+            th.testing.assert_close(moment[:, : original.shape[1]], original, rtol=0, atol=0)
+            assert (moment[:, original.shape[1] :] == 0).all()
+        else:
+            th.testing.assert_close(moment, original, rtol=0, atol=0)
+    assert widened == 2  # the actor's and the critic's first layers
+
+
+def test_training_from_a_pretrained_model_leaves_its_optimiser_alone():
+    env = make_vec_env(CoinShareEnv, n_envs=2, seed=0)
+    pi0 = PPO("MlpPolicy", env, seed=0, **FAST_PPO).learn(128)
+    before = {
+        i: {k: v.clone() for k, v in s.items() if th.is_tensor(v)}
+        for i, s in pi0.policy.optimizer.state_dict()["state"].items()
+    }
+    HRE.from_pretrained(pi0, env, **FAST_PPO).learn(128)
+    after = pi0.policy.optimizer.state_dict()["state"]
+    for index, entries in before.items():
+        for key, value in entries.items():
+            assert th.equal(after[index][key], value), (index, key)
