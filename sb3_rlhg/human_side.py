@@ -58,6 +58,7 @@ class HumanSide:
             ).to(self.device)
         self._human_rng = np.random.default_rng(self._human_seed())
         self.human_ep_info_buffer: deque[float] = deque(maxlen=self._stats_window_size)
+        self.agent_only_ep_info_buffer: deque[float] = deque(maxlen=self._stats_window_size)
         self._episode_human_return = np.zeros(self.n_envs, dtype=np.float64)
         self._restore_human_state()
 
@@ -149,6 +150,8 @@ class HumanSide:
         returns = buffer.human_returns.reshape(-1, self.n_human_goals)[present]
         self.logger.record("human/return_mean", float(returns.mean()))
         self.logger.record("human/present_fraction", float(present.mean()))
+        human_values = buffer.human_values.reshape(-1, self.n_human_goals)[present]
+        self.logger.record("human/value_explained_variance", float(explained_variance(human_values.ravel(), returns.ravel())))
         self.logger.record(
             "human/advantage_mean", float(buffer.human_advantages.reshape(-1, self.n_human_goals)[present].mean())
         )
@@ -164,9 +167,18 @@ class HumanSide:
                 "human/primitive_value_explained_variance", float(explained_variance(primitive.ravel(), returns.ravel()))
             )
 
+    def _update_info_buffer(self, infos: list[dict[str, Any]], dones: np.ndarray | None = None) -> None:
+        """SB3's episode bookkeeping, plus the task return of each agent-only episode (``human_present`` False)."""
+        super()._update_info_buffer(infos, dones)  # type: ignore[misc]
+        for info in infos:
+            if "episode" in info and info.get("human_present", True) is False:
+                self.agent_only_ep_info_buffer.append(float(info["episode"]["r"]))
+
     def dump_logs(self, iteration: int = 0) -> None:
         if len(self.human_ep_info_buffer) > 0:
             self.logger.record("human/ep_return_mean", safe_mean(list(self.human_ep_info_buffer)))
+        if len(self.agent_only_ep_info_buffer) > 0:
+            self.logger.record("human/agent_only_task_return", safe_mean(list(self.agent_only_ep_info_buffer)))
         super().dump_logs(iteration)
 
     def estimate_primitive_value(
@@ -258,6 +270,7 @@ class HumanSide:
             *super()._excluded_save_params(),
             "_human_rng",
             "human_ep_info_buffer",
+            "agent_only_ep_info_buffer",
             "_episode_human_return",
             "_primitive_present_samples",
         ]

@@ -52,13 +52,14 @@ class RLHG(HumanSide, PPO):
     :param human_gae_lambda: lambda of the human lambda-return (default: ``gae_lambda``)
     :param human_learning_rate: learning rate of the human value module's optimiser
     :param human_n_epochs: epochs over each rollout for the human value module (default: ``n_epochs``)
-    :param human_batch_size: minibatch size for the human value module (default ``None``: the whole rollout)
+    :param human_batch_size: minibatch size of the human value module's updates (default ``None``: ``batch_size``, so that
+        ``V_H`` and ``V_omega`` get as many optimiser steps per rollout as the task critic)
     :param human_max_grad_norm: gradient clipping of the human value module
     :param human_net_arch: hidden layers of the ``V_phi`` trunk and of ``V_H``
     :param gain_net_arch: hidden layers of the ``V_omega`` head on the ``V_phi`` features
     :param primitive_value_timesteps: Stage I length that ``learn`` uses for models made by ``from_pretrained``
     :param primitive_value_epochs: epochs over each Stage I rollout (default: ``n_epochs``)
-    :param warm_start_human_critic: at the end of Stage I, copy ``V_phi`` into ``V_H`` (same layout). Stage II
+    :param warm_start_human_critic: at the end of Stage I, copy ``V_phi`` into ``V_H`` (same layout; default on). Stage II
         starts from ``pi_0``, whose human value ``V_phi`` estimates, so the human return ``G^H`` (bootstrapped with
         ``V_H``) and the gain ``G^H - V_phi`` start consistent instead of from an untrained critic
     :param dual_clip: dual-clip constant ``c > 1`` (Ye et al. 2020): for negative advantages the
@@ -104,7 +105,7 @@ class RLHG(HumanSide, PPO):
         gain_net_arch: list[int] | None = None,
         primitive_value_timesteps: int = 20_000,
         primitive_value_epochs: int | None = None,
-        warm_start_human_critic: bool = False,
+        warm_start_human_critic: bool = True,
         dual_clip: float | None = None,
         learning_rate: float | Schedule = 3e-4,
         n_steps: int = 2048,
@@ -165,7 +166,7 @@ class RLHG(HumanSide, PPO):
         self.human_gae_lambda = gae_lambda if human_gae_lambda is None else human_gae_lambda
         self.human_learning_rate = human_learning_rate
         self.human_n_epochs = n_epochs if human_n_epochs is None else human_n_epochs
-        self.human_batch_size = human_batch_size
+        self.human_batch_size = batch_size if human_batch_size is None else human_batch_size
         self.human_max_grad_norm = human_max_grad_norm
         self.human_net_arch = human_net_arch
         self.gain_net_arch = gain_net_arch

@@ -33,6 +33,8 @@ def test_csv_log_has_the_human_keys(tmp_path):
         "human/critic_loss",
         "human/primitive_value_explained_variance",
         "human/primitive_value_loss",
+        "human/value_explained_variance",
+        "human/gain_value_mean",
     ):
         assert key in keys, key
     last = rows[-1]
@@ -80,3 +82,20 @@ def test_registered_games_train_with_ppo_and_rlhg(env_id):
     assert np.isfinite(model.rollout_buffer.human_returns).all()
     if env_id != "rlhg/KAZ-v0":  # Tag (100 steps) and Spread (25) finish episodes within the run
         assert len(model.human_ep_info_buffer) > 0 and len(model.ep_info_buffer) > 0
+
+
+def test_agent_only_episodes_log_their_task_return(tmp_path):
+    env = make_vec_env(lambda: CoinShareEnv(beta=0.5, task_gate=True), n_envs=2, seed=0)
+    model = HRE("MlpPolicy", env, seed=0, **FAST_PPO)
+    model.set_logger(configure(str(tmp_path), ["csv"]))
+    model.learn(512)
+    with open(tmp_path / "progress.csv") as file:
+        rows = list(csv.DictReader(file))
+    values = [float(row["human/agent_only_task_return"]) for row in rows if row.get("human/agent_only_task_return")]
+    assert values and all(np.isfinite(values))
+    assert len(model.agent_only_ep_info_buffer) > 0 and len(model.human_ep_info_buffer) > 0
+
+
+def test_human_critics_are_fitted_in_minibatches_by_default():
+    model = RLHG("MlpPolicy", make_vec_env(CoinShareEnv, n_envs=2, seed=0), batch_size=32, n_steps=64)
+    assert model.human_batch_size == 32 and model.human_n_epochs == model.n_epochs and model.warm_start_human_critic
