@@ -19,16 +19,13 @@ def finite_number(name: str, value: Any, low: float | None = None, high: float |
 
 def finite_vector(name: str, values: Any) -> np.ndarray:
     """``values`` as a 1-D float32 array, or a ``ValueError`` naming ``name`` if an entry is not a finite number."""
-    try:
-        array = np.asarray(values, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a sequence of finite numbers, got {values!r}") from None
-    if array.ndim != 1 or not np.isfinite(array).all() or array.dtype == object:
+    entries = [values] if isinstance(values, (str, bytes)) else list(np.ravel(np.asarray(values, dtype=object)))
+    numeric = all(
+        isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, (bool, np.bool_)) for v in entries
+    )
+    array = np.asarray(values, dtype=np.float64) if numeric else None
+    if array is None or array.ndim != 1 or not np.isfinite(array).all():
         raise ValueError(f"{name} must be a 1-D sequence of finite numbers, got {values!r}")
-    if isinstance(values, str) or any(
-        isinstance(v, (str, bytes, bool, np.bool_)) for v in np.asarray(values, dtype=object).ravel()
-    ):
-        raise ValueError(f"{name} must be a sequence of finite numbers, got {values!r}")
     return array.astype(np.float32)
 
 
@@ -46,16 +43,21 @@ def read_human_infos(
             "embedding, `wrappers.embed_partner` (or use the registered ids `rlhg/KAZ-v0`, `rlhg/Tag-v0`, "
             "`rlhg/Spread-v0`); a gymnasium env of your own must add it in `step()`."
         ) from None
-    for idx, reward in enumerate(rewards):
-        if np.asarray(reward).dtype.kind not in "biuf":
-            raise TypeError(
-                f"info['human_reward'] from env slot {idx} at timestep {timestep} must be a number or an "
-                f"array of numbers (one per human goal), got {reward!r} ({type(reward).__name__})"
-            )
+    # One conversion on the hot path; the slot-by-slot look only when it fails (non-numeric or ragged).
     try:
-        human_reward = np.array(rewards, dtype=np.float32).reshape(len(infos), -1)
+        raw = np.asarray(rewards)
     except ValueError:  # ragged: some slot has another number of goals
-        human_reward = np.zeros((len(infos), 0), dtype=np.float32)
+        raw = None
+    if raw is None or raw.dtype.kind not in "biuf":
+        for idx, reward in enumerate(rewards):
+            if np.asarray(reward).dtype.kind not in "biuf":
+                raise TypeError(
+                    f"info['human_reward'] from env slot {idx} at timestep {timestep} must be a number or an "
+                    f"array of numbers (one per human goal), got {reward!r} ({type(reward).__name__})"
+                )
+        human_reward = np.zeros((len(infos), 0), dtype=np.float32)  # numeric but ragged: reported just below
+    else:
+        human_reward = raw.astype(np.float32, copy=False).reshape(len(infos), -1)
     if human_reward.shape[1] != n_human_goals:
         idx = next(i for i, r in enumerate(rewards) if np.size(r) != n_human_goals)
         raise ValueError(
@@ -70,7 +72,7 @@ def read_human_infos(
         )
     present = [info.get("human_present", True) for info in infos]
     for idx, flag in enumerate(present):
-        if not isinstance(flag, (bool, np.bool_)):
+        if flag is not True and flag is not False and not isinstance(flag, np.bool_):
             raise TypeError(
                 f"info['human_present'] from env slot {idx} at timestep {timestep} must be a bool "
                 f"(False in agent-only episodes), got {flag!r} ({type(flag).__name__})"

@@ -6,6 +6,8 @@ import numpy as np
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 
+from sb3_rlhg.gain import weighted_human_reward
+
 
 class EpisodeReturns(NamedTuple):
     task: np.ndarray  # (n_episodes,) undiscounted task return
@@ -77,10 +79,10 @@ def evaluate_human_gain(
         bar.close()
     per_goal = np.stack([episode[1] for episode in episodes])
     if goal_weights is None:
-        goal_weights = getattr(model, "goal_weights", np.ones(per_goal.shape[1]))
+        goal_weights = getattr(model, "goal_weights", None)
     return EpisodeReturns(
         task=np.array([episode[0] for episode in episodes]),
-        human=per_goal @ np.asarray(goal_weights),
+        human=weighted_human_reward(per_goal, goal_weights),
         human_per_goal=per_goal,
         human_present=np.array([episode[2] for episode in episodes]),
         length=np.array([episode[3] for episode in episodes]),

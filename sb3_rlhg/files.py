@@ -140,8 +140,6 @@ def read_model_zip(path: str | os.PathLike[str]) -> ModelZip:
     try:
         with zipfile.ZipFile(path) as archive:
             raw = json.loads(archive.read("data"))
-            if archive.testzip() is not None:
-                raise zipfile.BadZipFile("a member fails its CRC check")
         pickled = {key: item for key, item in raw.items() if isinstance(item, dict) and ":serialized:" in item}
         # every pickled entry replaced: json_to_data never calls cloudpickle.loads
         _, params, _ = load_from_zip_file(path, custom_objects=dict.fromkeys(pickled), device="cpu", print_system_info=False)

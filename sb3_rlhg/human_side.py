@@ -14,6 +14,7 @@ from stable_baselines3.common.type_aliases import MaybeCallback
 from stable_baselines3.common.utils import explained_variance, obs_as_tensor, safe_mean
 
 from sb3_rlhg.buffers import RLHGRolloutBuffer
+from sb3_rlhg.gain import weighted_human_reward
 from sb3_rlhg.human_value import HumanValueModule
 
 SelfHumanSide = TypeVar("SelfHumanSide", bound="HumanSide")
@@ -74,7 +75,7 @@ class HumanSide:
 
     def _human_seed(self, stream: int = 0) -> int:
         """A seed of the human side's own (stream 0: the human module and its batches; 1: Stage I's action sampling)."""
-        entropy = None if self.seed is None else [self.seed, 0x5EED, stream] if stream else [self.seed, 0x5EED]
+        entropy = None if self.seed is None else [self.seed, 0x5EED, *([stream] if stream else [])]
         return int(np.random.SeedSequence(entropy).generate_state(1)[0])
 
     def _human_estimates(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -112,7 +113,7 @@ class HumanSide:
         ``human/ep_return_mean``), from the raw human rewards; episodes carry over between rollouts.
         Done once per rollout rather than per step, to keep the rollout loop as cheap as PPO's.
         """
-        weighted = buffer.human_rewards @ self.goal_weights  # (n_steps, n_envs)
+        weighted = weighted_human_reward(buffer.human_rewards, self.goal_weights)  # (n_steps, n_envs)
         ends = np.vstack([buffer.episode_starts[1:], last_dones[None].astype(np.float32)]) > 0
         for idx in range(weighted.shape[1]):
             carried = 0.0 if buffer.episode_starts[0, idx] else self._episode_human_return[idx]

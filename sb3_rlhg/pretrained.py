@@ -50,7 +50,7 @@ def hyperparameters_from_zip(model_zip: files.ModelZip, overrides: dict[str, Any
 
 def check_spaces(observation_space: spaces.Space, action_space: spaces.Space, model: Any, bounds_known: bool = True) -> None:
     """The pretrained agent's spaces must be the env's, but for extra trailing observation inputs (the task gate).
-    ``bounds_known=False``: Box bounds were not read (a zip read safely), so only shapes and dtypes are compared."""
+    ``bounds_known=False``: Box bounds were not read (a zip read safely), so only shapes are compared."""
     if action_space != model.action_space:
         raise ValueError(f"the pretrained agent's action space {action_space} does not match the env's {model.action_space}")
     old, new = observation_space, model.observation_space
@@ -97,9 +97,7 @@ def widen_input_layers(
         if old_tensor.shape == new_tensor.shape:
             result[name] = old_tensor.clone()
         elif old_tensor.ndim == 2 and old_tensor.shape[1] == old_dim and new_tensor.shape == (old_tensor.shape[0], new_dim):
-            widened = th.zeros_like(new_tensor)
-            widened[:, :old_dim] = old_tensor
-            result[name] = widened
+            result[name] = _zero_padded(old_tensor, new_tensor)
         else:
             raise ValueError(
                 f"cannot copy the pretrained parameter {name!r}{' of ' + source if source else ''}: "
@@ -139,12 +137,15 @@ def _widen_optimizer_state(optimizer_state: dict[str, Any], parameters: list[th.
         padded = {}
         for key, value in entries.items():
             if isinstance(value, th.Tensor):
-                if value.ndim == target.ndim and value.shape != target.shape:
-                    grown = th.zeros_like(target)
-                    grown[tuple(slice(0, n) for n in value.shape)] = value
-                    value = grown
-                else:
-                    value = value.clone()
+                widen = value.ndim == target.ndim and value.shape != target.shape
+                value = _zero_padded(value, target) if widen else value.clone()
             padded[key] = value
         per_parameter[index] = padded
     return {**optimizer_state, "state": per_parameter, "param_groups": copy.deepcopy(optimizer_state["param_groups"])}
+
+
+def _zero_padded(value: th.Tensor, like: th.Tensor) -> th.Tensor:
+    """A tensor shaped like ``like`` holding ``value`` in its leading corner and zeros elsewhere."""
+    padded = th.zeros_like(like)
+    padded[tuple(slice(0, n) for n in value.shape)] = value
+    return padded
