@@ -7,6 +7,7 @@ import numpy as np
 import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.buffers import RolloutBuffer
+from stable_baselines3.common.vec_env import VecNormalize
 
 from sb3_rlhg import gain
 
@@ -16,6 +17,20 @@ class HumanSamples(NamedTuple):
     human_returns: th.Tensor  # (batch, K) target of V_H
     gains: th.Tensor  # (batch, K) Δ, target of V_ω where positive
     human_present: th.Tensor  # (batch,)
+
+
+class RLHGRolloutBufferSamples(NamedTuple):
+    """SB3's ``RolloutBufferSamples`` (same fields, same order) plus the human targets of the same samples."""
+
+    observations: th.Tensor
+    actions: th.Tensor
+    old_values: th.Tensor
+    old_log_prob: th.Tensor
+    advantages: th.Tensor
+    returns: th.Tensor
+    human_returns: th.Tensor
+    gains: th.Tensor
+    human_present: th.Tensor
 
 
 class RLHGRolloutBuffer(RolloutBuffer):
@@ -69,6 +84,7 @@ class RLHGRolloutBuffer(RolloutBuffer):
             setattr(self, name, np.zeros(per_goal, dtype=np.float32))
         self.task_advantages = np.zeros((self.buffer_size, self.n_envs), dtype=np.float32)
         self._human_flat = False
+        self._human_observations: np.ndarray | None = None
         super().reset()
 
     def add_human(self, human_reward: np.ndarray, human_present: np.ndarray) -> None:
@@ -126,25 +142,41 @@ class RLHGRolloutBuffer(RolloutBuffer):
             self.task_advantages, self.human_advantages, goal_weights, alpha, self.human_present
         ).astype(np.float32)
 
+    def _flatten_human(self) -> None:
+        """Once per rollout: the human targets in the env-major sample order of PPO's ``get`` (``swap_and_flatten``)."""
+        if self._human_flat:
+            return
+        self.human_returns = self.swap_and_flatten(self.human_returns)
+        self.gains = self.swap_and_flatten(self.gains)
+        self.human_present = self.human_present.swapaxes(0, 1).reshape(-1)
+        self._human_flat = True
+
+    def get(self, batch_size: int | None = None) -> Generator[RLHGRolloutBufferSamples, None, None]:  # type: ignore[override]
+        """PPO's minibatches (same indices, drawn as SB3 draws them), each with its human targets."""
+        self._flatten_human()
+        yield from super().get(batch_size)  # type: ignore[misc]
+
+    def _get_samples(self, batch_inds: np.ndarray, env: VecNormalize | None = None) -> RLHGRolloutBufferSamples:  # type: ignore[override]
+        samples = super()._get_samples(batch_inds, env)
+        human = (self.human_returns[batch_inds], self.gains[batch_inds], self.human_present[batch_inds])
+        return RLHGRolloutBufferSamples(*samples, *map(self.to_torch, human))
+
     def human_batches(self, batch_size: int | None, rng: np.random.Generator) -> Generator[HumanSamples, None, None]:
         """
-        Minibatches for the human value module. Shuffled with the caller's own ``rng``, never
-        NumPy's global one, so that PPO's own minibatch order is the same as without RLHG.
+        Minibatches for the human value module alone (Stage I, or sizes other than PPO's). Shuffled with the
+        caller's own ``rng``, never NumPy's global one, so that PPO's own minibatch order is the same as without RLHG.
         """
-        if not self._human_flat:
-            # Once per rollout, in SB3's env-major sample order (``swap_and_flatten``), as PPO's ``get`` uses.
-            self.human_returns = self.swap_and_flatten(self.human_returns)
-            self.gains = self.swap_and_flatten(self.gains)
-            self.human_present = self.human_present.swapaxes(0, 1).reshape(-1)
+        self._flatten_human()
+        if self._human_observations is None:
             self._human_observations = self.observations if self.generator_ready else self.swap_and_flatten(self.observations)
-            self._human_flat = True
+        observations = self._human_observations
         n_samples = self.buffer_size * self.n_envs
         batch_size = n_samples if batch_size is None else batch_size
         indices = np.arange(n_samples) if batch_size >= n_samples else rng.permutation(n_samples)
         for start in range(0, n_samples, batch_size):
             idx = indices[start : start + batch_size]
             yield HumanSamples(
-                self.to_torch(self._human_observations[idx]),
+                self.to_torch(observations[idx]),
                 self.to_torch(self.human_returns[idx]),
                 self.to_torch(self.gains[idx]),
                 self.to_torch(self.human_present[idx]),

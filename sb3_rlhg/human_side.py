@@ -131,21 +131,37 @@ class HumanSide:
     def _uses_gain(self) -> bool:
         return self.human_advantage != "hre"
 
-    def _train_human_value(self) -> None:
-        """Stage II: fit ``V_H`` to ``G^H`` and ``V_omega`` to the positive gains (``L_omega``); ``V_phi`` stays frozen."""
-        batches = (
-            batch
-            for _ in range(self.human_n_epochs)
-            for batch in self.rollout_buffer.human_batches(self.human_batch_size, self._human_rng)
-        )
-        critic_losses, gain_losses = self.human_value.fit_critics(batches, self._uses_gain(), self.human_max_grad_norm)
+    def _start_human_fit(self) -> bool:
+        """
+        Start Stage II's fit of ``V_H`` and ``V_omega`` (``V_phi`` stays frozen). Returns whether it takes its steps on
+        PPO's own minibatches (:meth:`_human_minibatch_step`): when the sizes are PPO's and no KL early stop can cut
+        PPO's epochs short. Then it shares PPO's indices and observation tensors and draws no random numbers at all.
+        """
+        self.human_value.train()
+        self._human_losses: tuple[list[float], list[float]] = ([], [])
+        return self.human_batch_size == self.batch_size and self.human_n_epochs == self.n_epochs and self.target_kl is None
+
+    def _human_minibatch_step(self, batch: Any) -> None:
+        critic_loss, gain_loss = self.human_value.critic_step(batch, self._uses_gain(), self.human_max_grad_norm)
+        self._human_losses[0].append(critic_loss)
+        if gain_loss is not None:
+            self._human_losses[1].append(gain_loss)
+
+    def _finish_human_fit(self, fitted_in_ppo_loop: bool) -> None:
+        """The human critics' own minibatches (shuffled with the human RNG) if PPO's loop did not fit them; the logs."""
+        if not fitted_in_ppo_loop:
+            for _ in range(self.human_n_epochs):
+                for batch in self.rollout_buffer.human_batches(self.human_batch_size, self._human_rng):
+                    self._human_minibatch_step(batch)
+        self.human_value.eval()
+        critic_losses, gain_losses = self._human_losses
         self.logger.record("human/critic_loss", float(np.mean(critic_losses)))
         if gain_losses:
             self.logger.record("human/gain_loss", float(np.mean(gain_losses)))
 
     def _record_human_rollout_stats(self) -> None:
         buffer = self.rollout_buffer
-        present = buffer.human_present.reshape(-1) > 0  # before human_batches flattens (same order as below)
+        present = buffer.human_present.reshape(-1) > 0  # called before the update flattens the human targets
         if not present.any():
             return
         returns = buffer.human_returns.reshape(-1, self.n_human_goals)[present]

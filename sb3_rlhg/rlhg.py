@@ -257,9 +257,8 @@ class RLHG(HumanSide, PPO):
         n_rollout_steps: int,
     ) -> bool:
         """
-        SB3's ``collect_rollouts`` with the human side recorded: ``human_reward`` and ``human_present``
-        per step, and the truncated steps whose human return must be bootstrapped. The human values
-        are computed in one batch at the end (the human networks do not change during a rollout).
+        SB3's ``collect_rollouts``, also recording ``human_reward``, ``human_present`` and the truncated steps; the human
+        values are computed in one batch at the end (the human networks do not change during a rollout).
         """
         assert isinstance(rollout_buffer, RLHGRolloutBuffer)
         assert self._last_obs is not None, "No previous observation was provided"
@@ -269,8 +268,7 @@ class RLHG(HumanSide, PPO):
         rollout_buffer.reset()
         if self.use_sde:
             self.policy.reset_noise(env.num_envs)
-        # (step, env index, terminal observation) of each time-limit truncation
-        truncations: list[tuple[int, int, np.ndarray]] = []
+        truncations: list[tuple[int, int, np.ndarray]] = []  # (step, env index, terminal observation)
 
         callback.on_rollout_start()
 
@@ -346,9 +344,11 @@ class RLHG(HumanSide, PPO):
 
     def train(self) -> None:
         """
-        PPO's update on the combined advantage (identical to ``PPO.train`` but for the optional dual
-        clip), then the human value module's update with its own optimiser.
+        PPO's update on the combined advantage (``PPO.train`` but for the optional dual clip), and the human
+        critics' update with their own optimiser, on PPO's minibatches when the sizes match.
         """
+        self._record_human_rollout_stats()
+        fit_human_in_loop = self._start_human_fit()
         self.policy.set_training_mode(True)
         self._update_learning_rate(self.policy.optimizer)
         clip_range = self.clip_range(self._current_progress_remaining)  # type: ignore[operator]
@@ -363,6 +363,8 @@ class RLHG(HumanSide, PPO):
         for epoch in range(self.n_epochs):
             approx_kl_divs = []
             for rollout_data in self.rollout_buffer.get(self.batch_size):
+                if fit_human_in_loop:
+                    self._human_minibatch_step(rollout_data)
                 actions = rollout_data.actions
                 if isinstance(self.action_space, spaces.Discrete):
                     actions = rollout_data.actions.long().flatten()
@@ -435,8 +437,7 @@ class RLHG(HumanSide, PPO):
         if self.clip_range_vf is not None:
             self.logger.record("train/clip_range_vf", clip_range_vf)
 
-        self._record_human_rollout_stats()
-        self._train_human_value()
+        self._finish_human_fit(fit_human_in_loop)
 
     @property
     def stage_one_pending(self) -> bool:

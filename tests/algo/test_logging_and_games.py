@@ -99,3 +99,15 @@ def test_agent_only_episodes_log_their_task_return(tmp_path):
 def test_human_critics_are_fitted_in_minibatches_by_default():
     model = RLHG("MlpPolicy", make_vec_env(CoinShareEnv, n_envs=2, seed=0), batch_size=32, n_steps=64)
     assert model.human_batch_size == 32 and model.human_n_epochs == model.n_epochs and model.warm_start_human_critic
+
+
+@pytest.mark.parametrize("human_batch_size, steps, draws", [(None, 8, False), (64, 4, True)])
+def test_human_critics_step_on_ppos_minibatches_when_the_sizes_match(human_batch_size, steps, draws):
+    """Same sizes: V_H takes one step per PPO minibatch, on PPO's indices, drawing nothing; else its own shuffled batches."""
+    env = make_vec_env(CoinShareEnv, n_envs=2, seed=0)
+    model = HRE("MlpPolicy", env, seed=0, n_steps=64, batch_size=32, n_epochs=2, human_batch_size=human_batch_size)
+    rng_state = model._human_rng.bit_generator.state
+    model.learn(128)  # one rollout of 128 samples
+    critic_weight = next(model.human_value.human_critic.parameters())
+    assert int(model.human_value.optimizer.state[critic_weight]["step"]) == steps
+    assert (model._human_rng.bit_generator.state != rng_state) is draws
