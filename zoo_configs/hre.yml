@@ -3,7 +3,9 @@
 #                              its policy and policy_kwargs are the zip's (HRE runs no Stage I)
 #   alpha                      weight of the human-centred advantage
 #   beta                       P(human-agent episode): goes into env_kwargs["beta"]; with beta < 1 the env needs
-#                              env_kwargs filler (here the frozen pretrained agent) and appends the task-gate flag
+#                              env_kwargs filler (here a player of the partner's kind: it plays the human's seat by construction;
+#                              filler: pretrained, the frozen pi_0, plays it badly on KAZ, docs/results.md) and
+#                              appends the task-gate flag
 # Paths are relative to the working directory; override with -params pretrained_agent:"'path/to/ppo.zip'".
 # Train: python -m sb3_rlhg.train --algo hre --env rlhg/KAZ-v0 -conf zoo_configs/hre.yml
 
@@ -22,7 +24,7 @@ rlhg/KAZ-v0:
   human_learning_rate: !!float 3e-4
   env_kwargs:
     partner: expert
-    filler: pretrained
+    filler: expert
 
 rlhg/Tag-v0:
   n_envs: 4
@@ -39,7 +41,7 @@ rlhg/Tag-v0:
   human_learning_rate: !!float 3e-4
   env_kwargs:
     partner: expert
-    filler: pretrained
+    filler: expert
 
 rlhg/Spread-v0:
   n_envs: 4
@@ -56,7 +58,7 @@ rlhg/Spread-v0:
   human_learning_rate: !!float 3e-4
   env_kwargs:
     partner: expert
-    filler: pretrained
+    filler: expert
 
 # n_envs counts game copies (3 AI slots each)
 rlhg/KAZTeam-v0:
@@ -74,7 +76,7 @@ rlhg/KAZTeam-v0:
   human_learning_rate: !!float 3e-4
   env_kwargs:
     partner: expert
-    filler: pretrained
+    filler: expert
 
 # Overcooked: HRE from the PPO_BC agent.
 rlhg/Overcooked-cramped_room-v0:
@@ -95,7 +97,8 @@ rlhg/Overcooked-cramped_room-v0:
     partner: runs/overcooked_clones/cramped_room/bc.zip
     partner_deterministic: false
     reward_shaping: 1.0
-    filler: pretrained
+    filler: runs/overcooked_clones/cramped_room/bc.zip
+    filler_deterministic: false
 
 rlhg/Overcooked-coordination_ring-v0:
   n_envs: 4
@@ -115,5 +118,6 @@ rlhg/Overcooked-coordination_ring-v0:
     partner: runs/overcooked_clones/coordination_ring/bc.zip
     partner_deterministic: false
     reward_shaping: 1.0
-    filler: pretrained
+    filler: runs/overcooked_clones/coordination_ring/bc.zip
+    filler_deterministic: false
 

@@ -5,7 +5,9 @@
 #   alpha                      weight of the human-centred advantage
 #   human_advantage            gain | positive_gain
 #   beta                       P(human-agent episode): goes into env_kwargs["beta"]; with beta < 1 the env needs
-#                              env_kwargs filler (here the frozen pretrained agent) and appends the task-gate flag
+#                              env_kwargs filler (here a player of the partner's kind: it plays the human's seat by construction;
+#                              filler: pretrained, the frozen pi_0, plays it badly on KAZ, docs/results.md) and
+#                              appends the task-gate flag
 # Paths are relative to the working directory; override with -params pretrained_agent:"'path/to/ppo.zip'".
 # Train: python -m sb3_rlhg.train --algo rlhg --env rlhg/KAZ-v0 -conf zoo_configs/rlhg.yml
 
@@ -26,7 +28,7 @@ rlhg/KAZ-v0:
   human_learning_rate: !!float 3e-4
   env_kwargs:
     partner: expert
-    filler: pretrained
+    filler: expert
 
 rlhg/Tag-v0:
   n_envs: 4
@@ -45,7 +47,7 @@ rlhg/Tag-v0:
   human_learning_rate: !!float 3e-4
   env_kwargs:
     partner: expert
-    filler: pretrained
+    filler: expert
 
 rlhg/Spread-v0:
   n_envs: 4
@@ -64,7 +66,7 @@ rlhg/Spread-v0:
   human_learning_rate: !!float 3e-4
   env_kwargs:
     partner: expert
-    filler: pretrained
+    filler: expert
 
 # n_envs counts game copies (3 AI slots each)
 rlhg/KAZTeam-v0:
@@ -84,7 +86,7 @@ rlhg/KAZTeam-v0:
   human_learning_rate: !!float 3e-4
   env_kwargs:
     partner: expert
-    filler: pretrained
+    filler: expert
 
 # Overcooked: RLHG from the PPO_BC agent; human goals = soups delivered and onions potted by the human.
 rlhg/Overcooked-cramped_room-v0:
@@ -108,7 +110,8 @@ rlhg/Overcooked-cramped_room-v0:
     partner: runs/overcooked_clones/cramped_room/bc.zip
     partner_deterministic: false
     reward_shaping: 1.0
-    filler: pretrained
+    filler: runs/overcooked_clones/cramped_room/bc.zip
+    filler_deterministic: false
 
 rlhg/Overcooked-coordination_ring-v0:
   n_envs: 4
@@ -131,5 +134,6 @@ rlhg/Overcooked-coordination_ring-v0:
     partner: runs/overcooked_clones/coordination_ring/bc.zip
     partner_deterministic: false
     reward_shaping: 1.0
-    filler: pretrained
+    filler: runs/overcooked_clones/coordination_ring/bc.zip
+    filler_deterministic: false
 

@@ -65,7 +65,7 @@ def test_study_runs_summarises_and_resumes(tmp_path):
     assert diagnosis["agents"]["rlhg"]["argmax_human"] == json.loads(study_eval)["human_mean"]
     assert (tmp_path / "Tag" / "seed0" / "rlhg" / "eval_novice.json").read_text() == study_eval
 
-    # The agent-only diagnostic plays the RLHG agent with the pretrained filler in the human's seat.
+    # The agent-only diagnostic plays the RLHG agent with the study's filler in the human's seat.
     cmd = [sys.executable, str(ROOT / "scripts" / "diagnose_agent_only.py"), "--game", "Tag", "--seeds", "0"]
     cmd += ["--episodes", "2", "--out", str(tmp_path), "--json", str(tmp_path / "agent_only.json")]
     result = subprocess.run(cmd, capture_output=True, text=True, timeout=600, cwd=ROOT)
@@ -176,7 +176,7 @@ def test_find_run_returns_the_studys_own_run_and_names_the_choices():
 
     rlhg = study.find_run("KAZ", 3, "rlhg")
     env_kwargs, params = study.settings(rlhg)  # the study's YAML with the run's overrides
-    assert (rlhg.algo, rlhg.seed, params["beta"], env_kwargs["filler"]) == ("rlhg", 3, 0.8, "pretrained")
+    assert (rlhg.algo, rlhg.seed, params["beta"], env_kwargs["filler"]) == ("rlhg", 3, 0.8, "novice")
     beta1_env, beta1 = study.settings(study.find_run("Tag", 0, "rlhg_beta1"))
     assert beta1["beta"] == 1.0 and "filler" not in beta1_env and beta1["human_learning_rate"] == 1e-3
     assert study.find_run("Tag", 0, "ppo_continued").algo == "ppo"

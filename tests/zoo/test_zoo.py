@@ -97,6 +97,17 @@ def test_configs_cover_every_game_with_valid_keys(algo: str) -> None:
         assert all("primitive_value_timesteps" in entry and "human_advantage" in entry for entry in entries.values())
 
 
+@pytest.mark.parametrize("config", ["rlhg.yml", "hre.yml", "study/rlhg.yml", "study/hre.yml"])
+def test_agent_only_fillers_are_players_of_the_partners_kind(config: str) -> None:
+    """The spec's filler must play the human's seat: a scripted level or clone like the partner, sampling as it does
+    (the frozen pi_0 does not on KAZ: 190-step agent-only episodes against 625 with the novice, docs/results.md)."""
+    for env_id, entry in yaml.safe_load((CONFIGS / config).read_text()).items():
+        env_kwargs = entry["env_kwargs"]
+        if entry["beta"] < 1:
+            assert env_kwargs["filler"] == env_kwargs["partner"] != "pretrained", env_id
+            assert env_kwargs.get("filler_deterministic", True) == env_kwargs.get("partner_deterministic", True), env_id
+
+
 @pytest.mark.trains
 def test_ppo_run_layout_and_human_logs(logs: pathlib.Path) -> None:
     run = logs / "ppo" / f"{TAG}_1"
@@ -289,7 +300,7 @@ def test_pretrained_agent_of_another_game(logs: pathlib.Path, tmp_path: pathlib.
     with pytest.raises(
         ValueError, match=r"pretrained_agent .*rlhg-Tag-v0\.zip.*hre\.yml.* does not fit rlhg/KAZ-v0 as the filler"
     ):
-        run_train(monkeypatch, *argv, "-params", f"pretrained_agent:'{tag_zip}'")
+        run_train(monkeypatch, *argv, "-params", f"pretrained_agent:'{tag_zip}'", "--env-kwargs", "filler:'pretrained'")
     assert no_run_folders(tmp_path)  # the run folder made before the env existed is gone
     with pytest.raises(ValueError, match=r"pretrained_agent .*rlhg-Tag-v0\.zip.*does not fit the env.*action space"):
         run_train(

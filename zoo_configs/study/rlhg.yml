@@ -19,7 +19,7 @@ rlhg/KAZ-v0:
   human_learning_rate: 0.001
   env_kwargs:
     partner: novice
-    filler: pretrained
+    filler: novice
 rlhg/Tag-v0:
   n_envs: 4
   n_timesteps: 150000
@@ -37,7 +37,7 @@ rlhg/Tag-v0:
   human_learning_rate: 0.001
   env_kwargs:
     partner: novice
-    filler: pretrained
+    filler: novice
 rlhg/Overcooked-cramped_room-v0:
   n_envs: 4
   n_timesteps: 100000
@@ -57,7 +57,8 @@ rlhg/Overcooked-cramped_room-v0:
     partner: runs/overcooked_clones/cramped_room/bc.zip
     partner_deterministic: false
     reward_shaping: 1.0
-    filler: pretrained
+    filler: runs/overcooked_clones/cramped_room/bc.zip
+    filler_deterministic: false
 rlhg/Overcooked-coordination_ring-v0:
   n_envs: 4
   n_timesteps: 100000
@@ -77,4 +78,5 @@ rlhg/Overcooked-coordination_ring-v0:
     partner: runs/overcooked_clones/coordination_ring/bc.zip
     partner_deterministic: false
     reward_shaping: 1.0
-    filler: pretrained
+    filler: runs/overcooked_clones/coordination_ring/bc.zip
+    filler_deterministic: false

@@ -1,10 +1,11 @@
 """
 What do the agent-only episodes of RLHG's training look like? With ``beta < 1`` a share ``1 - beta`` of the
-training episodes has no human: the frozen pretrained agent plays the human's seat (the spec's filler) and the
-task gate tells the agent so. This plays the study's final RLHG agents in such episodes and, for comparison, in
-human-agent episodes with the training partner, and prints the task return, what the human's seat scored and the
-episode length of each. ``--filler novice`` puts a scripted player in the human's seat of the agent-only episodes
-instead, which tells a filler that plays badly from an agent that plays badly when told it is alone.
+training episodes has no human: the filler plays the human's seat (the study's: a player of the training partner's
+kind) and the task gate tells the agent so. This plays the study's final RLHG agents in such episodes and, for
+comparison, in human-agent episodes with the training partner, and prints the task return, what the human's seat
+scored and the episode length of each: a filler that cannot play the seat shows as short, low-scoring agent-only
+episodes. ``--filler pretrained`` (the frozen pi_0) or a scripted level replaces the study's filler, which tells a
+filler that plays badly from an agent that plays badly when told it is alone.
 A diagnostic for docs/results.md:
 
     .venv/bin/python scripts/diagnose_agent_only.py --game KAZ --episodes 8 --json results/agent_only_KAZ.json
@@ -27,15 +28,20 @@ from sb3_rlhg.study.runs import ROOT
 from sb3_rlhg.zoo import resolve_partners
 
 
-def play(game: str, seed: int, episodes: int, out: pathlib.Path, filler: str = "pretrained") -> dict[str, float]:
+def play(game: str, seed: int, episodes: int, out: pathlib.Path, filler: str | None = None) -> dict[str, float]:
     """Task return, the human seat's return and the length of seed ``seed``'s RLHG agent in agent-only episodes
-    (``filler`` in the human's seat: ``pretrained`` or a scripted level) and in human-agent episodes."""
+    (``filler`` in the human's seat: the study's by default, ``pretrained`` or a scripted level) and in human-agent
+    episodes."""
     rlhg = study.find_run(game, seed, "rlhg")
     model = RLHG.load(study.final_zip(rlhg, out), device="cpu")
     pretrained = str(study.final_zip(study.find_run(game, seed, "ppo_pretrained"), out))
-    train_partner = {key: value for key, value in study.settings(rlhg)[0].items() if key != "filler"}  # as RLHG trained
+    trained_with = study.settings(rlhg)[0]
+    seat_keys = ("filler", "filler_deterministic")
+    train_partner = {key: value for key, value in trained_with.items() if key not in seat_keys}  # as RLHG trained
     row: dict[str, float] = {"seed": seed}
-    agent_only = {"filler": filler, "beta": 0.0}  # every episode agent-only
+    # every episode agent-only
+    agent_only = {key: trained_with[key] for key in seat_keys if key in trained_with} if filler is None else {"filler": filler}
+    agent_only["beta"] = 0.0
     for label, extra in (("agent_only", agent_only), ("human_agent", {})):
         # the task gate flag, as the agent saw it in training (beta < 1)
         env_kwargs = resolve_partners({**train_partner, **extra, "task_gate": True}, pretrained_agent=pretrained)
@@ -53,7 +59,7 @@ def main() -> None:
     parser.add_argument("--game", default="KAZ", choices=["KAZ", "Tag"])
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
     parser.add_argument("--episodes", type=int, default=8)
-    parser.add_argument("--filler", default="pretrained", help="the agent-only episodes' filler: pretrained, novice, expert")
+    parser.add_argument("--filler", default=None, help="replaces the study's filler: pretrained, novice, expert, random")
     parser.add_argument("--out", type=pathlib.Path, default=ROOT / "runs" / "study")
     parser.add_argument("--json", type=pathlib.Path, default=None)
     args = parser.parse_args()
@@ -63,7 +69,7 @@ def main() -> None:
         row = play(args.game, seed, args.episodes, args.out, args.filler)
         rows.append(row)
         print(
-            f"{args.game} seed {seed} rlhg: agent-only ({args.filler} filler) task {row['agent_only_task']:6.2f},"
+            f"{args.game} seed {seed} rlhg: agent-only ({args.filler or 'study'} filler) task {row['agent_only_task']:6.2f},"
             f" filler {row['agent_only_human_seat']:5.2f} ({row['agent_only_length']:.0f} steps)"
             f" | human-agent task {row['human_agent_task']:6.2f}, human {row['human_agent_human_seat']:5.2f}"
             f" ({row['human_agent_length']:.0f} steps)",
@@ -73,5 +79,6 @@ def main() -> None:
     print(f"{args.game} means over {len(rows)} seeds: {means}")
     if args.json is not None:
         with atomic_open(args.json, "w") as file:
-            record = {"game": args.game, "filler": args.filler, "episodes": args.episodes, "seeds": rows, "means": means}
+            filler = args.filler or "study"
+            record = {"game": args.game, "filler": filler, "episodes": args.episodes, "seeds": rows, "means": means}
             json.dump(record, file, indent=2)
