@@ -93,12 +93,10 @@ rlhg/Overcooked-cramped_room-v0:
   learning_rate: !!float 3e-4
   human_learning_rate: !!float 1e-3
   env_kwargs:
-    # the BC clone of the train trials (scripts/clone_overcooked_humans.py); H_proxy is for evaluation only
-    partner: runs/overcooked_clones/cramped_room/bc.zip
-    partner_deterministic: false
+    # bc: the layout's committed BC clone of the train trials (sampling its actions); H_proxy is for evaluation only
+    partner: bc
     reward_shaping: 1.0
-    filler: runs/overcooked_clones/cramped_room/bc.zip
-    filler_deterministic: false
+    filler: bc
 
 rlhg/Overcooked-coordination_ring-v0:
   n_envs: 4
@@ -114,10 +112,8 @@ rlhg/Overcooked-coordination_ring-v0:
   learning_rate: !!float 3e-4
   human_learning_rate: !!float 1e-3
   env_kwargs:
-    # the BC clone of the train trials (scripts/clone_overcooked_humans.py); H_proxy is for evaluation only
-    partner: runs/overcooked_clones/coordination_ring/bc.zip
-    partner_deterministic: false
+    # bc: the layout's committed BC clone of the train trials (sampling its actions); H_proxy is for evaluation only
+    partner: bc
     reward_shaping: 1.0
-    filler: runs/overcooked_clones/coordination_ring/bc.zip
-    filler_deterministic: false
+    filler: bc
 

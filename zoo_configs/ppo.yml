@@ -64,16 +64,15 @@ rlhg/Overcooked-cramped_room-v0:
   n_timesteps: !!float 3e5
   policy: MlpPolicy
   # PPO_BC starts its actor from the BC clone of the train trials (from scratch: 0.46 soups after 250k steps)
-  init_policy_from: runs/overcooked_clones/cramped_room/bc.zip
+  init_policy_from: wrappers/overcooked/models/cramped_room/bc.zip
   n_steps: 400
   batch_size: 400
   n_epochs: 4
   ent_coef: 0.01
   learning_rate: !!float 3e-4
   env_kwargs:
-    # the BC clone of the train trials (scripts/clone_overcooked_humans.py); H_proxy is for evaluation only
-    partner: runs/overcooked_clones/cramped_room/bc.zip
-    partner_deterministic: false
+    # bc: the layout's committed BC clone of the train trials (sampling its actions); H_proxy is for evaluation only
+    partner: bc
     reward_shaping: 1.0
 
 rlhg/Overcooked-coordination_ring-v0:
@@ -81,15 +80,14 @@ rlhg/Overcooked-coordination_ring-v0:
   n_timesteps: !!float 3e5
   policy: MlpPolicy
   # PPO_BC starts its actor from the BC clone of the train trials (from scratch: 0.46 soups after 250k steps)
-  init_policy_from: runs/overcooked_clones/coordination_ring/bc.zip
+  init_policy_from: wrappers/overcooked/models/coordination_ring/bc.zip
   n_steps: 400
   batch_size: 400
   n_epochs: 4
   ent_coef: 0.01
   learning_rate: !!float 3e-4
   env_kwargs:
-    # the BC clone of the train trials (scripts/clone_overcooked_humans.py); H_proxy is for evaluation only
-    partner: runs/overcooked_clones/coordination_ring/bc.zip
-    partner_deterministic: false
+    # bc: the layout's committed BC clone of the train trials (sampling its actions); H_proxy is for evaluation only
+    partner: bc
     reward_shaping: 1.0
 

@@ -18,17 +18,18 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 #: Per game: the gymnasium id, the partners the agents are evaluated with, the headline evaluation partner and the
 #: evaluation mode. The hyperparameters, budgets and training partners are the study's zoo YAML files (STUDY_CONFIGS).
 SCRIPTED = {"eval": {"novice": {"partner": "novice"}, "expert": {"partner": "expert"}}}
-CLONES = "runs/overcooked_clones"  # scripts/clone_overcooked_humans.py writes <layout>/bc.zip and h_proxy.zip here
+#: The committed Overcooked clones (wrappers.overcooked.CLONES_DIR in the checkout), relative to ROOT as the YAML's
+#: init_policy_from paths are: <layout>/bc.zip and h_proxy.zip, the partners "bc" and "h_proxy" of the env.
+CLONES = "wrappers/overcooked/models"
 
 
 def _overcooked(layout: str) -> dict:
-    clone = {"partner_deterministic": False}  # behaviour-cloned humans sample their actions
     return {
         "env": f"rlhg/Overcooked-{layout}-v0",
         "layout": layout,
         # Carroll et al.'s protocol: train with BC (cloned from the train trials: zoo_configs/study), evaluate with
-        # H_proxy (test trials).
-        "eval": {"H_proxy": {"partner": f"{CLONES}/{layout}/h_proxy.zip", **clone}},
+        # H_proxy (test trials): the layout's committed clone, which samples its actions as behaviour-cloned humans do.
+        "eval": {"H_proxy": {"partner": "h_proxy"}},
         # Stochastic agents, as Carroll et al. evaluate: an argmax policy gets stuck in Overcooked (docs/findings.md).
         "eval_deterministic": False,
         "headline": "H_proxy",
@@ -188,13 +189,16 @@ def train(run: Run, out: pathlib.Path, scale: float) -> None:
 
 
 def ensure_clones(game: str) -> None:
-    """Overcooked: build the BC and H_proxy clones of the layout if they are not there yet."""
+    """Overcooked: check that the layout's committed BC and H_proxy clones are there (they ship with ``wrappers``)."""
     layout = GAMES[game].get("layout")
-    if layout is None or all((ROOT / CLONES / layout / name).exists() for name in ("bc.zip", "h_proxy.zip")):
+    if layout is None:
         return
-    cmd = [sys.executable, str(ROOT / "scripts" / "clone_overcooked_humans.py"), "--layout", layout, "--out-dir", CLONES]
-    print(f"[{time.strftime('%H:%M:%S')}] {game}: cloning the human trials: {' '.join(cmd[1:])}", flush=True)
-    subprocess.run(cmd, cwd=ROOT, check=True)
+    missing = [name for name in ("bc.zip", "h_proxy.zip") if not (ROOT / CLONES / layout / name).is_file()]
+    if missing:
+        raise FileNotFoundError(
+            f"{game}: the committed clones {missing} are missing from {ROOT / CLONES / layout}: restore them from git "
+            f"or rebuild them (scripts/clone_overcooked_humans.py --layout {layout} --out-dir {CLONES})"
+        )
 
 
 def evaluate(run: Run, out: pathlib.Path, partner: str, episodes: int, deterministic: bool | None = None) -> dict:

@@ -1,6 +1,28 @@
 """Overcooked (overcooked-ai 1.1.0) with the dynamics and layouts of Carroll et al.'s 2019 human-human trials:
-the game (:mod:`.game`), the PettingZoo env over overcooked-ai's MDP (:mod:`.env`) and the human trials (:mod:`.data`)."""
+the game (:mod:`.game`), the PettingZoo env over overcooked-ai's MDP (:mod:`.env`), the human trials (:mod:`.data`)
+and their BC / H_proxy clones (:mod:`.clones` builds them; the committed ones are in ``models/``, see
+:func:`clone_path`)."""
 
-from wrappers.overcooked.game import HUMAN_GOALS, LAYOUT_NAMES, OvercookedGame, human_goals, play_pair
+from wrappers.overcooked.game import (
+    CLONE_NAMES,
+    CLONES_DIR,
+    HUMAN_GOALS,
+    LAYOUT_NAMES,
+    OvercookedGame,
+    clone_path,
+    clone_report,
+    human_goals,
+    play_pair,
+)
 
-__all__ = ["HUMAN_GOALS", "LAYOUT_NAMES", "OvercookedGame", "human_goals", "play_pair"]
+__all__ = [
+    "CLONES_DIR",
+    "CLONE_NAMES",
+    "HUMAN_GOALS",
+    "LAYOUT_NAMES",
+    "OvercookedGame",
+    "clone_path",
+    "clone_report",
+    "human_goals",
+    "play_pair",
+]

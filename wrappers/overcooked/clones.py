@@ -2,12 +2,17 @@
 
     python scripts/clone_overcooked_humans.py --layout cramped_room --out-dir runs/overcooked_clones
 
+The clones of every layout built with the defaults are committed (package data): ``--layout all --out-dir
+wrappers/overcooked/models`` rebuilds them (the same seed gives the same weights and report), and the env
+plays with them by name (``partner="bc"`` / ``"h_proxy"``, see :class:`wrappers.overcooked.OvercookedGame`).
+
 For each layout: every human trial is replayed through ``rlhg/Overcooked-<layout>-v0``'s game (an
 error if one does not replay exactly) and turned into demonstrations of both seats (pooled: the
 observations are player-centric, so a clone plays either seat); ``BC`` is behaviour-cloned from the
 train trials (the partner to train AI agents with) and ``H_proxy`` from the test trials (the partner to
 evaluate them with, never trained against). Written to ``<out-dir>/<layout>/``: ``bc.zip``,
-``h_proxy.zip`` (``PolicyPartner.load`` reads them) and ``report.json``, which holds, for each clone,
+``h_proxy.zip`` (``PolicyPartner.load`` reads them) and ``report.json`` (written atomically; its
+``path`` entries are relative to its folder), which holds, for each clone,
 the action agreement on held-out trials of its own split (an episode-wise split) and on all trials of
 the other split, and the soups per episode of BC+BC and BC+H_proxy playing together (sampling their
 actions, ``--episodes`` episodes of ``--horizon`` steps), beside the humans' own rate.
@@ -20,7 +25,7 @@ less and cook more (see the report).
 from __future__ import annotations
 
 import argparse
-import json
+import time
 from pathlib import Path
 from typing import Any
 
@@ -39,11 +44,13 @@ def clone_layout(layout: str, args: argparse.Namespace) -> dict[str, Any]:
     """Build, save and evaluate BC and H_proxy for one layout; return the report."""
     import numpy as np
 
+    from sb3_rlhg.files import write_json_atomic
     from wrappers import PolicyPartner
     from wrappers.demos.cloning import behaviour_clone, save_clone
     from wrappers.overcooked import play_pair
     from wrappers.overcooked.data import load_trials, pool_seats, trials_to_demonstrations
 
+    start = time.perf_counter()
     out_dir = args.out_dir / layout
     out_dir.mkdir(parents=True, exist_ok=True)
     settings = {"observation": args.observation, "counter_goals": args.counter_goals}
@@ -89,7 +96,8 @@ def clone_layout(layout: str, args: argparse.Namespace) -> dict[str, Any]:
             "val_balanced_accuracy": summary["val_balanced_accuracy"],
             f"{other}_accuracy": _agreement(result.policy, demos[other]),
             "best_epoch": summary["best_epoch"],
-            "path": str(paths[name]),
+            # relative to report.json's folder, so a committed report holds no machine's paths
+            "path": paths[name].name,
         }
         print(
             f"[{layout}] {name}: trained on {own} ({summary['n_train_episodes']} seat-episodes), "
@@ -109,7 +117,8 @@ def clone_layout(layout: str, args: argparse.Namespace) -> dict[str, Any]:
             f"[{layout}] {key}: {soups.mean():.2f} +- {soups.std():.2f} soups per {args.horizon}-step episode "
             f"over {args.episodes} episodes (humans: {report['humans_test']['soups_per_horizon']:.2f})"
         )
-    (out_dir / "report.json").write_text(json.dumps(report, indent=2))
+    write_json_atomic(out_dir / "report.json", report)
+    print(f"[{layout}] done in {time.perf_counter() - start:.0f} s -> {out_dir / 'report.json'}")
     return report
 
 

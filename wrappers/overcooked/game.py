@@ -6,12 +6,17 @@
 soups the human delivered, onions the human put in pots; task reward: soups the team delivered
 (plus the optional shaped reward, see :class:`wrappers.overcooked.env.OvercookedParallelEnv`).
 
-There are no scripted Overcooked partners (only ``"random"``): the partner is a behaviour clone of the
-human trials, made by ``scripts/clone_overcooked_humans.py`` following Carroll et al.: ``BC`` from the
-train trials to train with, ``H_proxy`` from the test trials to evaluate with::
+There are no scripted Overcooked partners: the partner is a behaviour clone of the human trials, made by
+``scripts/clone_overcooked_humans.py`` following Carroll et al.: ``BC`` from the train trials to train with,
+``H_proxy`` from the test trials to evaluate with. Both clones of every layout ship with the package
+(:data:`CLONES_DIR`, ``<layout>/{bc.zip,h_proxy.zip,report.json}``) and are partners by name:
+``partner="bc"`` or ``"h_proxy"`` (sampling their actions, as behaviour-cloned humans should); the default
+partner of every game, ``"expert"``, is BC here, so the ids work with no arguments::
 
     import gymnasium as gym, wrappers
-    env = gym.make("rlhg/Overcooked-cramped_room-v0", partner=wrappers.PolicyPartner.load("bc.zip"))
+    env = gym.make("rlhg/Overcooked-cramped_room-v0")  # the BC clone of cramped_room
+    env = gym.make("rlhg/Overcooked-cramped_room-v0", partner="h_proxy")
+    env = gym.make("rlhg/Overcooked-cramped_room-v0", partner=wrappers.PolicyPartner.load("my_clone.zip"))
 
 The game needs ``overcooked-ai==1.1.0`` installed without its declared dependencies (``scripts/setup.sh``);
 it is imported only when an Overcooked game is built, and ``gym`` is never needed.
@@ -19,7 +24,9 @@ it is imported only when an Overcooked game is built, and ``gym`` is never neede
 
 from __future__ import annotations
 
+import json
 from collections.abc import Mapping
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -33,6 +40,40 @@ LAYOUT_NAMES = ("cramped_room", "asymmetric_advantages", "coordination_ring", "r
 #: the human goals, in the order of ``human_reward``
 HUMAN_GOALS = ("soups_delivered", "onions_potted")
 IDLE_ACTION = 4  # stay
+#: the committed clones, ``<layout>/{bc.zip,h_proxy.zip,report.json}`` (package data; rebuilt with
+#: ``scripts/clone_overcooked_humans.py --layout all --out-dir wrappers/overcooked/models``)
+CLONES_DIR = Path(__file__).resolve().parent / "models"
+#: the partner names of the committed clones: BC (train trials) and H_proxy (test trials)
+CLONE_NAMES = ("bc", "h_proxy")
+#: what the embedding's default partner, ``"expert"``, stands for in Overcooked (there is no scripted expert)
+DEFAULT_CLONE = "bc"
+
+
+def clone_path(layout: str, name: str = DEFAULT_CLONE) -> Path:
+    """The committed clone ``name`` of ``layout``: a zip that :meth:`wrappers.PolicyPartner.load` reads.
+
+    :param layout: one of :data:`LAYOUT_NAMES`
+    :param name: one of :data:`CLONE_NAMES`
+    :return: the zip's path (in the installed package)
+    :raises ValueError: an unknown layout or clone name
+    :raises FileNotFoundError: the clone is missing (e.g. a checkout without the package data)
+    """
+    if layout not in LAYOUT_NAMES:
+        raise ValueError(f"Unknown Overcooked layout {layout!r}: expected one of {list(LAYOUT_NAMES)}")
+    if name not in CLONE_NAMES:
+        raise ValueError(f"Unknown Overcooked clone {name!r}: expected one of {list(CLONE_NAMES)}")
+    path = CLONES_DIR / layout / f"{name}.zip"
+    if not path.is_file():
+        raise FileNotFoundError(
+            f"The {name} clone of {layout} is missing ({path}): rebuild it with "
+            f"scripts/clone_overcooked_humans.py --layout {layout} --out-dir {CLONES_DIR}"
+        )
+    return path
+
+
+def clone_report(layout: str) -> dict[str, Any]:
+    """The ``report.json`` of ``layout``'s committed clones (settings, agreement, soups per episode)."""
+    return json.loads((clone_path(layout).parent / "report.json").read_text())
 
 
 def human_goals(events: Mapping[str, list[bool]], player: int) -> np.ndarray:
@@ -105,13 +146,48 @@ class OvercookedGame(Game):
         return human, float(rewards[human_seat])
 
     def scripted_partner(self, level: str | Skill, seat: str) -> Any:
-        partner = self._random_or_none(level, seat)
-        if partner is not None:
-            return partner
+        """The partner a name stands for: a committed clone of this layout, or ``"random"``.
+
+        ``"bc"`` and ``"h_proxy"`` load the layout's clone (:func:`clone_path`) as a
+        :class:`wrappers.PolicyPartner` that samples its actions; ``"expert"``, the embedding's default
+        partner, is ``"bc"`` (Overcooked has no scripted levels), so ``gym.make`` needs no partner.
+
+        :param level: ``"bc"``, ``"h_proxy"``, ``"expert"`` (= ``"bc"``) or ``"random"``
+        :param seat: the human's seat (a clone plays either: its observations are player-centric)
+        :return: the partner
+        :raises ValueError: another name, or game settings the clones were not trained with
+        """
+        name = DEFAULT_CLONE if level == "expert" else level
+        if isinstance(name, str) and name in CLONE_NAMES:
+            return self._clone(name, seat)
+        if level == "random":
+            return self._random_or_none(level, seat)
         raise ValueError(
-            f"Overcooked has no scripted {level!r} partner: expected 'random' or a partner object, e.g. "
-            "wrappers.PolicyPartner.load('bc.zip') made by scripts/clone_overcooked_humans.py"
+            f"Overcooked has no scripted {level!r} partner: expected one of {[*CLONE_NAMES, 'expert', 'random']} "
+            f"('expert' is {DEFAULT_CLONE!r}, the layout's committed clone) or a partner object, "
+            "e.g. wrappers.PolicyPartner.load('my_clone.zip')"
         )
+
+    def _clone(self, name: str, seat: str) -> Any:
+        from wrappers.partners.policy import PolicyPartner  # imports torch
+
+        layout = self.settings["layout"]
+        trained = clone_report(layout)["settings"]
+        # the features differ with these settings: a clone would act on what it has never seen
+        differing = {
+            key: (trained[key], self.settings[key])
+            for key in ("observation", "counter_goals")
+            if trained[key] != self.settings[key]
+        }
+        if differing:
+            raise ValueError(
+                f"The committed {name} clone of {layout} was trained with other game settings "
+                f"(setting: (clone's, this game's)): {differing}; pass a clone of your own as partner="
+            )
+        # behaviour-cloned humans sample their actions, as report.json measured them playing
+        partner = PolicyPartner.load(str(clone_path(layout, name)), deterministic=False)
+        partner.check_spaces(seat, self.env.observation_space(seat), self.env.action_space(seat))
+        return partner
 
 
 def play_pair(

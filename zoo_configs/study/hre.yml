@@ -43,11 +43,9 @@ rlhg/Overcooked-cramped_room-v0:
   learning_rate: 0.0003
   human_learning_rate: 0.001
   env_kwargs:
-    partner: runs/overcooked_clones/cramped_room/bc.zip
-    partner_deterministic: false
+    partner: bc  # the layout's committed BC clone (wrappers/overcooked/models), sampling its actions
     reward_shaping: 1.0
-    filler: runs/overcooked_clones/cramped_room/bc.zip
-    filler_deterministic: false
+    filler: bc
 rlhg/Overcooked-coordination_ring-v0:
   n_envs: 4
   n_timesteps: 100000
@@ -61,8 +59,6 @@ rlhg/Overcooked-coordination_ring-v0:
   learning_rate: 0.0003
   human_learning_rate: 0.001
   env_kwargs:
-    partner: runs/overcooked_clones/coordination_ring/bc.zip
-    partner_deterministic: false
+    partner: bc  # the layout's committed BC clone (wrappers/overcooked/models), sampling its actions
     reward_shaping: 1.0
-    filler: runs/overcooked_clones/coordination_ring/bc.zip
-    filler_deterministic: false
+    filler: bc

@@ -26,27 +26,25 @@ rlhg/Overcooked-cramped_room-v0:
   n_envs: 4
   n_timesteps: 250000
   policy: MlpPolicy
-  init_policy_from: runs/overcooked_clones/cramped_room/bc.zip
+  init_policy_from: wrappers/overcooked/models/cramped_room/bc.zip
   n_steps: 400
   batch_size: 400
   n_epochs: 4
   ent_coef: 0.01
   learning_rate: 0.0003
   env_kwargs:
-    partner: runs/overcooked_clones/cramped_room/bc.zip
-    partner_deterministic: false
+    partner: bc  # the layout's committed BC clone (wrappers/overcooked/models), sampling its actions
     reward_shaping: 1.0
 rlhg/Overcooked-coordination_ring-v0:
   n_envs: 4
   n_timesteps: 250000
   policy: MlpPolicy
-  init_policy_from: runs/overcooked_clones/coordination_ring/bc.zip
+  init_policy_from: wrappers/overcooked/models/coordination_ring/bc.zip
   n_steps: 400
   batch_size: 400
   n_epochs: 4
   ent_coef: 0.01
   learning_rate: 0.0003
   env_kwargs:
-    partner: runs/overcooked_clones/coordination_ring/bc.zip
-    partner_deterministic: false
+    partner: bc  # the layout's committed BC clone (wrappers/overcooked/models), sampling its actions
     reward_shaping: 1.0
