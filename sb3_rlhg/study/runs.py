@@ -96,6 +96,7 @@ class Run:
     params: dict[str, object] = field(default_factory=dict)  # -params overrides
     env_kwargs: dict[str, object] = field(default_factory=dict)
     start_from_pretrained: bool = False  # -i (ppo) or pretrained_agent (rlhg / hre)
+    pretrained: pathlib.Path | None = None  # the pi_0 zip to start from (default: this seed's ppo_pretrained run)
 
     def folder(self, out: pathlib.Path) -> pathlib.Path:
         return out / self.game / f"seed{self.seed}" / self.name
@@ -155,7 +156,7 @@ def command(run: Run, out: pathlib.Path, scale: float) -> list[str]:
     cmd += ["-n", str(max(int(steps * scale), 1)), "-f", str(run.folder(out)), "--seed", str(run.seed), "--num-threads", "1"]
     cmd += ["--eval-freq", "-1", "--progress"] if sys.stdout.isatty() else ["--eval-freq", "-1"]
     params = dict(run.params)
-    pretrained = final_zip(Run(run.game, run.seed, "ppo_pretrained", "ppo"), out)
+    pretrained = run.pretrained or final_zip(Run(run.game, run.seed, "ppo_pretrained", "ppo"), out)
     if run.start_from_pretrained and run.algo == "ppo":
         cmd += ["-i", str(pretrained)]
     elif run.start_from_pretrained:
@@ -201,19 +202,40 @@ def ensure_clones(game: str) -> None:
         )
 
 
-def evaluate(run: Run, out: pathlib.Path, partner: str, episodes: int, deterministic: bool | None = None) -> dict:
+def evaluate(
+    run: Run, out: pathlib.Path, partner: str, episodes: int, deterministic: bool | None = None, eval_seed: int | None = None
+) -> dict:
     """
     Task and human return of the run's final agent over ``episodes`` human-agent episodes with ``partner``,
     with the game's evaluation mode (argmax unless ``eval_deterministic`` is False) or, if ``deterministic``
     says otherwise, the other one (written beside it as ``eval_<partner>_sampled.json`` / ``_argmax.json``).
+    The episodes are seeded from ``eval_seed`` (default ``10_000 + seed``).
     """
     default = evaluates_by_argmax(run.game)
     deterministic = default if deterministic is None else deterministic
     mode = "" if deterministic == default else ("_argmax" if deterministic else "_sampled")
     path = run.folder(out) / f"eval_{partner}{mode}.json"
+    eval_seed = 10_000 + run.seed if eval_seed is None else eval_seed
+    return evaluate_zip(final_zip(run, out), run.algo, run.game, partner, episodes, deterministic, eval_seed, path)
+
+
+def evaluate_zip(
+    zip_path: pathlib.Path,
+    algo: str,
+    game: str,
+    partner: str,
+    episodes: int,
+    deterministic: bool,
+    eval_seed: int,
+    path: pathlib.Path,
+) -> dict:
+    """Evaluate the ``algo`` (``ppo``, ``hre``, ``rlhg``) agent in ``zip_path`` and write the per-episode returns to
+    ``path`` (atomically); if ``path`` exists, read it instead. The agent samples its actions from a torch RNG
+    seeded with ``eval_seed``, so a rerun gives the same episodes."""
     if path.exists():
         return json.loads(path.read_text())
     import gymnasium as gym
+    import torch as th
     from stable_baselines3 import PPO
     from stable_baselines3.common.env_util import make_vec_env
 
@@ -222,21 +244,24 @@ def evaluate(run: Run, out: pathlib.Path, partner: str, episodes: int, determini
     from sb3_rlhg.evaluation import evaluate_human_gain
     from sb3_rlhg.zoo import resolve_partners
 
-    algo = {"ppo": PPO, "hre": HRE, "rlhg": RLHG}[run.algo]
-    model = algo.load(final_zip(run, out), device="cpu")
-    env_id = GAMES[run.game]["env"]
-    env_kwargs = resolve_partners(GAMES[run.game]["eval"][partner])
+    model = {"ppo": PPO, "hre": HRE, "rlhg": RLHG}[algo].load(zip_path, device="cpu")
+    env_id = GAMES[game]["env"]
+    env_kwargs = resolve_partners(GAMES[game]["eval"][partner])
     probe = gym.make(env_id, **env_kwargs)
     gate = model.observation_space.shape[0] == probe.observation_space.shape[0] + 1  # trained with the task gate
     probe.close()
-    env = make_vec_env(env_id, n_envs=4, seed=10_000 + run.seed, env_kwargs={**env_kwargs, "task_gate": gate})
-    returns = evaluate_human_gain(model, env, episodes, deterministic=deterministic)
+    env = make_vec_env(env_id, n_envs=4, seed=eval_seed, env_kwargs={**env_kwargs, "task_gate": gate})
+    with th.random.fork_rng(devices=[]):
+        th.manual_seed(eval_seed)
+        returns = evaluate_human_gain(model, env, episodes, deterministic=deterministic)
+    env.close()
     record = {
         "task": returns.task.tolist(),
         "human": returns.human.tolist(),
         "length": returns.length.tolist(),
         "task_mean": float(returns.task.mean()),
         "human_mean": float(returns.human.mean()),
+        "eval_seed": eval_seed,
     }
     write_json_atomic(path, record)
     return record

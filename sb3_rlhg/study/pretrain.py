@@ -1,0 +1,114 @@
+"""
+The converged pi_0 of study v2: PPO with the training partner, trained with periodic evaluations (a zoo CLI run),
+checked against a plateau criterion, and committed as ``zoo_configs/pretrained/<env>.zip`` with its curve.
+
+Plateau criterion (:func:`plateau`): the mean evaluated task return over the last quarter of the run's evaluations
+is less than ``tolerance`` (default 3 %) above the mean over the quarter before it. A run that fails it is not
+copied unless asked (``force``): train longer instead.
+"""
+
+import json
+import pathlib
+import shutil
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+from sb3_rlhg.files import write_json_atomic
+from sb3_rlhg.study.runs import GAMES, ROOT, STUDY_CONFIGS
+from sb3_rlhg.study.tradeoff import PRETRAINED_DIR, pretrained_zip
+
+
+def plateau(timesteps: np.ndarray, returns: np.ndarray, tolerance: float = 0.03) -> dict:
+    """Whether an evaluation curve has plateaued: the last quarter's mean within ``tolerance`` of the quarter before."""
+    quarter = len(returns) // 4
+    if quarter < 2:
+        raise ValueError(f"the plateau check needs at least 8 evaluations, got {len(returns)}")
+    last, before = float(np.mean(returns[-quarter:])), float(np.mean(returns[-2 * quarter : -quarter]))
+    gain = (last - before) / abs(before) if before else float("inf")
+    return {
+        "last_quarter_mean": last,
+        "previous_quarter_mean": before,
+        "relative_gain": gain,
+        "tolerance": tolerance,
+        "plateaued": bool(gain < tolerance),
+        "window_steps": [int(timesteps[-2 * quarter]), int(timesteps[-quarter]), int(timesteps[-1])],
+    }
+
+
+def plot_curve(timesteps: np.ndarray, returns: np.ndarray, check: dict, path: pathlib.Path, title: str) -> None:
+    """The evaluated task return (mean and standard error over the evaluation episodes) against steps."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    mean, sem = returns.mean(axis=1), returns.std(axis=1) / np.sqrt(returns.shape[1])
+    fig, axis = plt.subplots(figsize=(7, 4))
+    axis.plot(timesteps, mean, label="evaluated task return")
+    axis.fill_between(timesteps, mean - sem, mean + sem, alpha=0.25)
+    start, middle, end = check["window_steps"]
+    axis.hlines(check["previous_quarter_mean"], start, middle, colors="grey", linestyles="--")
+    axis.hlines(check["last_quarter_mean"], middle, end, colors="black", linestyles="--", label="quarter means")
+    axis.set_xlabel("environment steps")
+    axis.set_ylabel("task return")
+    verdict = "plateaued" if check["plateaued"] else "still rising"
+    axis.set_title(f"{title}: {verdict} (last quarter {check['relative_gain']:+.1%} on the one before)")
+    axis.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def pretrain(
+    game: str, steps: int, out: pathlib.Path, eval_freq: int, eval_episodes: int, seed: int = 0, force: bool = False
+) -> dict:
+    """Train ``game``'s pi_0 (or reuse a finished run in ``out``), check the plateau, commit the zip and its curve."""
+    env_id = GAMES[game]["env"]
+    name = env_id.replace("/", "-")
+    folder = out / game
+    final = folder / "ppo" / f"{name}_1" / f"{name}.zip"
+    if not final.exists():
+        if folder.exists():
+            shutil.rmtree(folder)
+        conf = str(STUDY_CONFIGS / "ppo.yml")
+        cmd = [sys.executable, "-m", "sb3_rlhg.train", "--algo", "ppo", "--env", env_id, "-conf", conf]
+        cmd += ["-n", str(steps), "-f", str(folder), "--seed", str(seed), "--num-threads", "1"]
+        cmd += ["--eval-freq", str(eval_freq), "--eval-episodes", str(eval_episodes), "--n-eval-envs", "4"]
+        print(f"[{time.strftime('%H:%M:%S')}] {game} pi_0: {' '.join(cmd[1:])}", flush=True)
+        folder.mkdir(parents=True)
+        with open(folder / "train.log", "w") as log:
+            subprocess.run(cmd, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT, check=True)
+    evaluations = np.load(final.parent / "evaluations.npz")
+    timesteps, returns = evaluations["timesteps"], evaluations["results"]
+    check = plateau(timesteps, returns.mean(axis=1))
+    record = {"game": game, "env": env_id, "steps": int(timesteps[-1]), "seed": seed, "plateau": check}
+    record["curve"] = {"timesteps": timesteps.tolist(), "task_mean": returns.mean(axis=1).tolist()}
+    if not check["plateaued"] and not force:
+        raise RuntimeError(f"{game}'s pi_0 has not plateaued ({check}): train longer (--steps) or pass --force")
+    PRETRAINED_DIR.mkdir(parents=True, exist_ok=True)
+    target = pretrained_zip(game)
+    shutil.copy(final, target.with_suffix(".zip.tmp"))
+    target.with_suffix(".zip.tmp").replace(target)  # atomic: a reader never sees half a zip
+    write_json_atomic(target.with_suffix(".json"), record)
+    plot_curve(timesteps, returns, check, ROOT / "docs" / f"pi0_{game}.png", f"{game} pi_0")
+    return record
+
+
+def main() -> None:
+    import argparse
+
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--game", required=True, choices=sorted(GAMES))
+    parser.add_argument("--steps", type=int, default=1_000_000)
+    parser.add_argument("--eval-freq", type=int, default=12_500, help="steps between evaluations (over all envs)")
+    parser.add_argument("--eval-episodes", type=int, default=40)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--out", type=pathlib.Path, default=ROOT / "runs" / "pretrain")
+    parser.add_argument("--force", action="store_true", help="commit the zip even if the curve has not plateaued")
+    args = parser.parse_args()
+    record = pretrain(args.game, args.steps, args.out, args.eval_freq, args.eval_episodes, args.seed, args.force)
+    print(json.dumps(record["plateau"], indent=2))
+    print(f"wrote {pretrained_zip(args.game)} and its curve (docs/pi0_{args.game}.png)")

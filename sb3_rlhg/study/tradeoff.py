@@ -1,0 +1,181 @@
+"""
+Study v2: trade-off frontiers from a converged pi_0. Per game, every continuation starts from the same committed pi_0
+zip (``zoo_configs/pretrained/``) the same way for the same steps: PPO continued (alpha 0) and, at each alpha, HRE,
+RLHG ``gain`` and RLHG ``positive_gain``; several seeds per point. Every agent, pi_0 included, is evaluated on the
+same episodes (seeded from :data:`EVAL_SEED`, used for nothing else). The statistics are :mod:`sb3_rlhg.study.frontier`.
+"""
+
+import json
+import pathlib
+import platform
+
+import numpy as np
+
+from sb3_rlhg.files import atomic_open, write_json_atomic
+from sb3_rlhg.study import frontier
+from sb3_rlhg.study.runs import GAMES, ROOT, Run, evaluate, evaluate_zip, evaluates_by_argmax, train
+
+#: the committed pi_0 of each headline game (``scripts/pretrain_pi0.py`` trains them to a plateau)
+PRETRAINED_DIR = ROOT / "zoo_configs" / "pretrained"
+#: the games of the frontiers and their evaluation episodes per agent
+FRONTIER_GAMES = {"Tag": 200, "Overcooked-cramped_room": 100}
+#: seed of the evaluation episodes: the same for every agent, and no training run uses it
+EVAL_SEED = 90_000
+
+
+def pretrained_zip(game: str) -> pathlib.Path:
+    """The committed pi_0 of ``game``."""
+    return PRETRAINED_DIR / f"{GAMES[game]['env'].replace('/', '-')}.zip"
+
+
+def frontier_runs(game: str, seed: int, alphas: tuple[float, ...] = frontier.ALPHAS) -> list[Run]:
+    """PPO continued and every method at every alpha, for one seed, all from the committed pi_0."""
+    start = {"start_from_pretrained": True, "pretrained": pretrained_zip(game)}
+    runs = [Run(game, seed, "ppo_continued", "ppo", **start)]
+    for method, (algo, params) in frontier.METHODS.items():
+        for alpha in alphas:
+            runs.append(Run(game, seed, frontier.point_name(method, alpha), algo, {**params, "alpha": alpha}, **start))
+    return runs
+
+
+def _headline(game: str) -> str:
+    return GAMES[game]["headline"]
+
+
+def run_all(games: list[str], seeds: list[int], out: pathlib.Path, scale: float, alphas: tuple[float, ...]) -> None:
+    """Train and evaluate every run (resumable: finished runs and evaluations are skipped)."""
+    for game in games:
+        zip_path = pretrained_zip(game)
+        if not zip_path.is_file():
+            raise FileNotFoundError(f"{zip_path} is missing: train it with scripts/pretrain_pi0.py --game {game}")
+        episodes = FRONTIER_GAMES[game]
+        evaluate_zip(
+            zip_path, "ppo", game, _headline(game), episodes, evaluates_by_argmax(game), EVAL_SEED, _pi0_eval(out, game)
+        )
+        for seed in seeds:
+            for run in frontier_runs(game, seed, alphas):
+                train(run, out, scale)
+                evaluate(run, out, _headline(game), episodes, eval_seed=EVAL_SEED)
+
+
+def _pi0_eval(out: pathlib.Path, game: str) -> pathlib.Path:
+    path = out / game / "pi_0" / f"eval_{_headline(game)}.json"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    return path
+
+
+def _episodes(record: dict) -> np.ndarray:
+    return np.column_stack([record["task"], record["human"]])
+
+
+def summarize(out: pathlib.Path, games: list[str], seeds: list[int], alphas: tuple[float, ...], reps: int = 2000) -> dict:
+    """Frontier points with hierarchical-bootstrap CIs, the matched-retention ratios, the probabilities of
+    improvement over HRE and a frontier plot per game; written to ``<out>/frontiers.json`` and ``frontiers.md``."""
+    summary: dict = {"machine": f"{platform.machine()}, Python {platform.python_version()}, 2 cores, CPU", "games": {}}
+    for game in games:
+        partner = _headline(game)
+        episodes: dict[str, list[np.ndarray]] = {}
+        found_seeds: dict[str, list[int]] = {}
+        for seed in seeds:
+            for run in frontier_runs(game, seed, alphas):
+                path = run.folder(out) / f"eval_{partner}.json"
+                if path.exists():
+                    episodes.setdefault(run.name, []).append(_episodes(json.loads(path.read_text())))
+                    found_seeds.setdefault(run.name, []).append(seed)
+        pi0_path = _pi0_eval(out, game)
+        if not episodes or not pi0_path.exists():
+            continue
+        rng = np.random.default_rng(0)
+        points = {}
+        for name, per_seed in {**episodes, "pi_0": [_episodes(json.loads(pi0_path.read_text()))]}.items():
+            replicates = frontier.hierarchical_bootstrap(per_seed, reps, rng)
+            points[name] = {
+                "task": float(np.mean([eps[:, 0].mean() for eps in per_seed])),
+                "human": float(np.mean([eps[:, 1].mean() for eps in per_seed])),
+                "task_ci": np.percentile(replicates[:, 0], [2.5, 97.5]).tolist(),
+                "human_ci": np.percentile(replicates[:, 1], [2.5, 97.5]).tolist(),
+                "seeds": found_seeds.get(name, []),
+                "episodes_per_seed": int(len(per_seed[0])),
+            }
+        game_summary: dict = {"partner": partner, "points": points, "matched_retention": {}, "improvement_over_hre": {}}
+        for method in frontier.METHODS:
+            try:
+                game_summary["matched_retention"][method] = frontier.matched_retention_ratio(
+                    episodes, method, alphas, reps=reps
+                )
+            except KeyError as error:  # a point not run yet
+                game_summary["matched_retention"][method] = {"missing": str(error)}
+        for method in ("rlhg_gain", "rlhg_positive_gain"):
+            for alpha in alphas:
+                ours, hre = frontier.point_name(method, alpha), frontier.point_name("hre", alpha)
+                if ours in episodes and hre in episodes and min(len(episodes[ours]), len(episodes[hre])) >= 2:
+                    per_seed = {name: np.array([eps[:, 1].mean() for eps in episodes[name]]) for name in (ours, hre)}
+                    game_summary["improvement_over_hre"][ours] = frontier.probability_of_improvement(
+                        per_seed[ours], per_seed[hre], reps
+                    )
+        _plot(out, game, points, alphas)
+        summary["games"][game] = game_summary
+    write_json_atomic(out / "frontiers.json", summary)
+    with atomic_open(out / "frontiers.md", "w") as file:
+        file.write(format_markdown(summary, alphas))
+    return summary
+
+
+def _plot(out: pathlib.Path, game: str, points: dict, alphas: tuple[float, ...]) -> None:
+    lines, cis = {}, {}
+    for method in frontier.METHODS:
+        names = [frontier.point_name(method, alpha) for alpha in (0.0, *alphas)]
+        names = [name for name in names if name in points]
+        lines[method] = np.array([[points[n]["task"], points[n]["human"]] for n in names])
+        cis[method] = np.array([[points[n]["task_ci"], points[n]["human_ci"]] for n in names])
+    pi0 = points["pi_0"]
+    extra = {"pi_0": ((pi0["task"], pi0["human"]), (pi0["task_ci"], pi0["human_ci"]))}
+    title = f"{game}: task vs human return over alpha {', '.join(f'{a:g}' for a in alphas)} (alpha 0 = PPO continued)"
+    frontier.plot_frontiers(lines, cis, str(out / f"frontier_{game}.png"), title, extra)
+
+
+def format_markdown(summary: dict, alphas: tuple[float, ...]) -> str:
+    """The frontier tables: per game, every point with its CIs, then the comparison at matched task retention."""
+    lines = ["# Trade-off frontiers (study v2)", "", f"Machine: {summary['machine']}.", ""]
+    for game, game_summary in summary["games"].items():
+        points = game_summary["points"]
+        lines += [f"## {game} (evaluated with {game_summary['partner']})", "", f"![frontier](frontier_{game}.png)", ""]
+        lines += ["| agent | seeds | episodes/seed | task [95 % CI] | human [95 % CI] |", "|---|---|---|---|---|"]
+        for name, point in points.items():
+            task = f"{point['task']:.2f} [{point['task_ci'][0]:.2f}, {point['task_ci'][1]:.2f}]"
+            human = f"{point['human']:.2f} [{point['human_ci'][0]:.2f}, {point['human_ci'][1]:.2f}]"
+            seeds = len(point["seeds"]) or 1
+            lines.append(f"| {name} | {seeds} | {point['episodes_per_seed']} | {task} | {human} |")
+        lines += ["", f"Human return at {frontier.RETENTION:.0%} of PPO continued's task return, / PPO continued's:", ""]
+        lines += ["| method | ratio [95 % CI] |", "|---|---|"]
+        for method, result in game_summary["matched_retention"].items():
+            if "ratio" in result:
+                lines.append(f"| {method} | {result['ratio']:.3f} [{result['ci'][0]:.3f}, {result['ci'][1]:.3f}] |")
+            else:
+                lines.append(f"| {method} | not all points run ({result['missing']}) |")
+        if game_summary["improvement_over_hre"]:
+            lines += ["", "Probability that a seed of the RLHG mode gives the human more than a seed of HRE (rliable):", ""]
+            lines += ["| run | P(improvement) [95 % CI] |", "|---|---|"]
+            for name, result in game_summary["improvement_over_hre"].items():
+                lines.append(f"| {name} vs HRE | {result['probability']:.2f} [{result['ci'][0]:.2f}, {result['ci'][1]:.2f}] |")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def main() -> None:
+    """``scripts/study_frontiers.py``: train, evaluate and summarise the frontiers."""
+    import argparse
+
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--games", nargs="+", choices=sorted(FRONTIER_GAMES), default=sorted(FRONTIER_GAMES))
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
+    parser.add_argument("--alphas", type=float, nargs="+", default=list(frontier.ALPHAS))
+    parser.add_argument("--scale", type=float, default=1.0, help="multiply every step budget (smoke runs)")
+    parser.add_argument("--out", type=pathlib.Path, default=ROOT / "runs" / "frontiers")
+    parser.add_argument("--summarize-only", action="store_true")
+    args = parser.parse_args()
+    alphas = tuple(args.alphas)
+    if not args.summarize_only:
+        run_all(args.games, args.seeds, args.out, args.scale, alphas)
+    summarize(args.out, args.games, args.seeds, alphas)
+    print(f"wrote {args.out / 'frontiers.json'} and {args.out / 'frontiers.md'}")

@@ -1,0 +1,69 @@
+"""Study v2's runs and summary: every continuation starts from the committed pi_0 the same way; the summary of
+evaluation files with known contents."""
+
+import json
+
+import numpy as np
+import pytest
+
+from sb3_rlhg.study import frontier, pretrain, runs, tradeoff
+
+
+def test_every_frontier_run_starts_from_the_committed_pi0_for_the_same_steps(tmp_path):
+    frontier_runs = tradeoff.frontier_runs("Tag", 3)
+    assert [run.name for run in frontier_runs][:2] == ["ppo_continued", "hre_alpha0.5"]
+    assert len(frontier_runs) == 1 + len(frontier.METHODS) * len(frontier.ALPHAS)
+    pi0 = str(tradeoff.pretrained_zip("Tag"))
+    steps = set()
+    for run in frontier_runs:
+        command = runs.command(run, tmp_path, scale=1.0)
+        steps.add(command[command.index("-n") + 1])
+        if run.algo == "ppo":
+            assert command[command.index("-i") + 1] == pi0
+        else:
+            assert f"pretrained_agent:'{pi0}'" in command and f"alpha:{run.params['alpha']!r}" in command
+    assert len(steps) == 1  # the same budget for every continuation
+
+
+def test_plateau_criterion():
+    steps = np.arange(1, 17) * 1000
+    rising = np.linspace(1.0, 20.0, 16)
+    flat = np.concatenate([np.linspace(1.0, 20.0, 8), np.full(8, 20.0)])
+    assert not pretrain.plateau(steps, rising)["plateaued"]
+    check = pretrain.plateau(steps, flat)
+    assert check["plateaued"] and check["relative_gain"] == 0.0 and check["window_steps"] == [9000, 13000, 16000]
+    with pytest.raises(ValueError, match="at least 8 evaluations"):
+        pretrain.plateau(steps[:5], flat[:5])
+
+
+def _write_eval(path, task, human):
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps({"task": list(task), "human": list(human)}))
+
+
+def test_summary_of_known_evaluations(tmp_path):
+    alphas = (1.0, 2.0)
+    rng = np.random.default_rng(0)
+    # Every method's human return rises by 1 per unit of alpha while the task falls by 0.2 (from 10).
+    for seed in (0, 1):
+        for run in tradeoff.frontier_runs("Tag", seed, alphas):
+            alpha = run.params.get("alpha", 0.0)
+            bonus = 0.5 if run.name.startswith("rlhg_gain") else 0.0
+            task = 10.0 - 0.2 * alpha + rng.normal(0, 0.1, 20)
+            _write_eval(run.folder(tmp_path) / "eval_novice.json", task, 4.0 + alpha + bonus + rng.normal(0, 0.1, 20))
+    _write_eval(tmp_path / "Tag" / "pi_0" / "eval_novice.json", np.full(20, 9.0), np.full(20, 3.0))
+    summary = tradeoff.summarize(tmp_path, ["Tag"], [0, 1], alphas, reps=200)["games"]["Tag"]
+    # 95 % of task 10 is 9.5 = alpha 2.5: beyond the last point, so the best feasible point is alpha 2 (human 6)
+    hre = summary["matched_retention"]["hre"]
+    assert hre["ratio"] == pytest.approx(6.0 / 4.0, abs=0.05) and hre["ci"][0] < hre["ratio"] < hre["ci"][1]
+    assert summary["matched_retention"]["rlhg_gain"]["ratio"] == pytest.approx(6.5 / 4.0, abs=0.05)
+    assert summary["points"]["pi_0"]["task"] == 9.0 and summary["points"]["hre_alpha2"]["seeds"] == [0, 1]
+    assert set(summary["improvement_over_hre"]) == {
+        "rlhg_gain_alpha1",
+        "rlhg_gain_alpha2",
+        *[f"rlhg_positive_gain_alpha{a:g}" for a in alphas],
+    }
+    assert summary["improvement_over_hre"]["rlhg_gain_alpha2"]["probability"] == 1.0
+    assert (tmp_path / "frontier_Tag.png").stat().st_size > 10_000
+    text = (tmp_path / "frontiers.md").read_text()
+    assert "| rlhg_gain |" in text and "P(improvement)" in text
