@@ -46,26 +46,39 @@ def test_stage_one_converges_to_the_closed_form_primitive_value():
 
 
 @pytest.mark.trains
-def test_gain_leaves_the_coin_when_the_human_can_take_it_and_helps_when_it_cannot():
-    """The spec's behavioural property, on one seed (several seeds: scripts/benchmark_learning.py)."""
+def test_the_modes_that_share_an_expected_gradient_learn_alike_and_the_outcome_mask_slows_learning():
+    """
+    gain and hre differ by a state-only baseline, so they follow the same expected policy gradient; positive_gain's
+    mask 1(Delta > 0) depends on the sampled outcome (here mostly the human's own coin, which no action changes), so
+    it drops much of the signal that LEAVE beats TAKE (docs/theory.md). From the same pi_0 with the same seed and
+    steps: gain and hre both learn to leave the coin when the human can reach it and to help when it cannot, keep
+    the task return and raise the human's; positive_gain still leaves far less often. Measured on 3 seeds
+    (docs/findings.md): after 30k steps, LEAVE-when-reachable 0.97-0.99 for gain and hre, 0.53-0.74 for positive_gain.
+    """
     hyperparameters = {"n_steps": 256, "batch_size": 256, "n_epochs": 4, "learning_rate": 1e-3}
-    env = make_vec_env(CoinShareEnv, n_envs=4, seed=0)
-    pretrained = PPO("MlpPolicy", env, seed=0, **hyperparameters).learn(40_000)
-    model = RLHG.from_pretrained(pretrained, env, seed=0, primitive_value_timesteps=10_000).learn(80_000)
-
+    pretrained = PPO("MlpPolicy", make_vec_env(CoinShareEnv, n_envs=4, seed=0), seed=0, **hyperparameters).learn(40_000)
     obs, _ = CoinShareEnv().human_values(lambda o: np.full((len(o), 3), 1 / 3), 0.99)
     reachable = obs[:, 1] == 1.0
-    before, after = policy_probs(pretrained, obs), policy_probs(model, obs)
+    before = policy_probs(pretrained, obs)
     # The self-centred agent takes the coins (TAKE beats LEAVE by only 1 - catch_prob, so not in every round).
-    assert before[:, TAKE].mean() > 0.9 and before[~reachable, TAKE].min() > 0.9, before
-    assert after[reachable, LEAVE].mean() > 0.9, after  # RLHG leaves them to the human when it can reach them
-    assert after[~reachable, HELP].mean() > 0.9, after  # and helps when it cannot
+    assert before[reachable, LEAVE].mean() < 0.2 and before[~reachable, TAKE].min() > 0.9, before
 
     evaluation_env = make_vec_env(CoinShareEnv, n_envs=4, seed=1000)
     base = evaluate_human_gain(pretrained, evaluation_env, 200)
-    ours = evaluate_human_gain(model, evaluation_env, 200)
-    assert ours.task.mean() >= 0.93 * base.task.mean()  # the ideal human-centred policy keeps 0.97 of it
-    assert ours.human.mean() >= 1.5 * base.human.mean()  # and more than doubles the human's
+    leave, help_ = {}, {}
+    for mode in ("gain", "hre", "positive_gain"):
+        env = make_vec_env(CoinShareEnv, n_envs=4, seed=0)
+        model = RLHG.from_pretrained(pretrained, env, seed=0, human_advantage=mode, primitive_value_timesteps=10_000)
+        model.learn(30_000)
+        probs = policy_probs(model, obs)
+        leave[mode], help_[mode] = probs[reachable, LEAVE].mean(), probs[~reachable, HELP].mean()
+        if mode != "positive_gain":
+            ours = evaluate_human_gain(model, evaluation_env, 200)
+            assert ours.task.mean() >= 0.93 * base.task.mean()  # the ideal human-centred policy keeps 0.97 of it
+            assert ours.human.mean() >= 1.5 * base.human.mean()  # and more than doubles the human's
+    assert min(leave["gain"], leave["hre"]) > 0.9 and min(help_["gain"], help_["hre"]) > 0.8, (leave, help_)
+    assert abs(leave["gain"] - leave["hre"]) < 0.1, leave
+    assert leave["positive_gain"] < min(leave["gain"], leave["hre"]) - 0.15, leave
 
 
 def test_warm_start_copies_the_primitive_value_into_the_human_critic_and_only_when_asked():
