@@ -97,6 +97,7 @@ class Run:
     env_kwargs: dict[str, object] = field(default_factory=dict)
     start_from_pretrained: bool = False  # -i (ppo) or pretrained_agent (rlhg / hre)
     pretrained: pathlib.Path | None = None  # the pi_0 zip to start from (default: this seed's ppo_pretrained run)
+    steps: int | None = None  # training steps (default: the study's budget of the run's kind)
 
     def folder(self, out: pathlib.Path) -> pathlib.Path:
         return out / self.game / f"seed{self.seed}" / self.name
@@ -150,7 +151,7 @@ def final_zip(run: Run, out: pathlib.Path) -> pathlib.Path:
 
 
 def command(run: Run, out: pathlib.Path, scale: float) -> list[str]:
-    steps = budgets(run.game)["pretrain" if run.name == "ppo_pretrained" else "extra"]
+    steps = run.steps or budgets(run.game)["pretrain" if run.name == "ppo_pretrained" else "extra"]
     conf = STUDY_CONFIGS / f"{run.algo}.yml"
     cmd = [sys.executable, "-m", "sb3_rlhg.train", "--algo", run.algo, "--env", GAMES[run.game]["env"], "-conf", str(conf)]
     cmd += ["-n", str(max(int(steps * scale), 1)), "-f", str(run.folder(out)), "--seed", str(run.seed), "--num-threads", "1"]

@@ -17,8 +17,9 @@ from sb3_rlhg.study.runs import GAMES, ROOT, Run, evaluate, evaluate_zip, evalua
 
 #: the committed pi_0 of each headline game (``scripts/pretrain_pi0.py`` trains them to a plateau)
 PRETRAINED_DIR = ROOT / "zoo_configs" / "pretrained"
-#: the games of the frontiers and their evaluation episodes per agent
-FRONTIER_GAMES = {"Tag": 200, "Overcooked-cramped_room": 100}
+#: the games of the frontiers: evaluation episodes per agent (with each evaluation partner) and every continuation's
+#: steps (Stage I comes on top, at the study's length)
+FRONTIER_GAMES = {"Tag": {"episodes": 200, "steps": 60_000}, "Overcooked-cramped_room": {"episodes": 100, "steps": 60_000}}
 #: seed of the evaluation episodes: the same for every agent, and no training run uses it
 EVAL_SEED = 90_000
 
@@ -30,7 +31,7 @@ def pretrained_zip(game: str) -> pathlib.Path:
 
 def frontier_runs(game: str, seed: int, alphas: tuple[float, ...] = frontier.ALPHAS) -> list[Run]:
     """PPO continued and every method at every alpha, for one seed, all from the committed pi_0."""
-    start = {"start_from_pretrained": True, "pretrained": pretrained_zip(game)}
+    start = {"start_from_pretrained": True, "pretrained": pretrained_zip(game), "steps": FRONTIER_GAMES[game]["steps"]}
     runs = [Run(game, seed, "ppo_continued", "ppo", **start)]
     for method, (algo, params) in frontier.METHODS.items():
         for alpha in alphas:
@@ -48,18 +49,19 @@ def run_all(games: list[str], seeds: list[int], out: pathlib.Path, scale: float,
         zip_path = pretrained_zip(game)
         if not zip_path.is_file():
             raise FileNotFoundError(f"{zip_path} is missing: train it with scripts/pretrain_pi0.py --game {game}")
-        episodes = FRONTIER_GAMES[game]
-        evaluate_zip(
-            zip_path, "ppo", game, _headline(game), episodes, evaluates_by_argmax(game), EVAL_SEED, _pi0_eval(out, game)
-        )
+        episodes = FRONTIER_GAMES[game]["episodes"]
+        for partner in GAMES[game]["eval"]:  # the headline partner and the partners never trained with
+            path = _pi0_eval(out, game, partner)
+            evaluate_zip(zip_path, "ppo", game, partner, episodes, evaluates_by_argmax(game), EVAL_SEED, path)
         for seed in seeds:
             for run in frontier_runs(game, seed, alphas):
                 train(run, out, scale)
-                evaluate(run, out, _headline(game), episodes, eval_seed=EVAL_SEED)
+                for partner in GAMES[game]["eval"]:
+                    evaluate(run, out, partner, episodes, eval_seed=EVAL_SEED)
 
 
-def _pi0_eval(out: pathlib.Path, game: str) -> pathlib.Path:
-    path = out / game / "pi_0" / f"eval_{_headline(game)}.json"
+def _pi0_eval(out: pathlib.Path, game: str, partner: str | None = None) -> pathlib.Path:
+    path = out / game / "pi_0" / f"eval_{partner or _headline(game)}.json"
     path.parent.mkdir(parents=True, exist_ok=True)
     return path
 
@@ -69,59 +71,69 @@ def _episodes(record: dict) -> np.ndarray:
 
 
 def summarize(out: pathlib.Path, games: list[str], seeds: list[int], alphas: tuple[float, ...], reps: int = 2000) -> dict:
-    """Frontier points with hierarchical-bootstrap CIs, the matched-retention ratios, the probabilities of
-    improvement over HRE and a frontier plot per game; written to ``<out>/frontiers.json`` and ``frontiers.md``."""
+    """Per game and evaluation partner: the frontier points with hierarchical-bootstrap CIs, the matched-retention
+    ratios, the probabilities of improvement over HRE and a frontier plot; written to ``<out>/frontiers.json`` and
+    ``frontiers.md``. ``summary["games"][game]["headline"]`` names the headline partner."""
     summary: dict = {"machine": f"{platform.machine()}, Python {platform.python_version()}, 2 cores, CPU", "games": {}}
     for game in games:
-        partner = _headline(game)
-        episodes: dict[str, list[np.ndarray]] = {}
-        found_seeds: dict[str, list[int]] = {}
-        for seed in seeds:
-            for run in frontier_runs(game, seed, alphas):
-                path = run.folder(out) / f"eval_{partner}.json"
-                if path.exists():
-                    episodes.setdefault(run.name, []).append(_episodes(json.loads(path.read_text())))
-                    found_seeds.setdefault(run.name, []).append(seed)
-        pi0_path = _pi0_eval(out, game)
-        if not episodes or not pi0_path.exists():
-            continue
-        rng = np.random.default_rng(0)
-        points = {}
-        for name, per_seed in {**episodes, "pi_0": [_episodes(json.loads(pi0_path.read_text()))]}.items():
-            replicates = frontier.hierarchical_bootstrap(per_seed, reps, rng)
-            points[name] = {
-                "task": float(np.mean([eps[:, 0].mean() for eps in per_seed])),
-                "human": float(np.mean([eps[:, 1].mean() for eps in per_seed])),
-                "task_ci": np.percentile(replicates[:, 0], [2.5, 97.5]).tolist(),
-                "human_ci": np.percentile(replicates[:, 1], [2.5, 97.5]).tolist(),
-                "seeds": found_seeds.get(name, []),
-                "episodes_per_seed": int(len(per_seed[0])),
-            }
-        game_summary: dict = {"partner": partner, "points": points, "matched_retention": {}, "improvement_over_hre": {}}
-        for method in frontier.METHODS:
-            try:
-                game_summary["matched_retention"][method] = frontier.matched_retention_ratio(
-                    episodes, method, alphas, reps=reps
-                )
-            except KeyError as error:  # a point not run yet
-                game_summary["matched_retention"][method] = {"missing": str(error)}
-        for method in ("rlhg_gain", "rlhg_positive_gain"):
-            for alpha in alphas:
-                ours, hre = frontier.point_name(method, alpha), frontier.point_name("hre", alpha)
-                if ours in episodes and hre in episodes and min(len(episodes[ours]), len(episodes[hre])) >= 2:
-                    per_seed = {name: np.array([eps[:, 1].mean() for eps in episodes[name]]) for name in (ours, hre)}
-                    game_summary["improvement_over_hre"][ours] = frontier.probability_of_improvement(
-                        per_seed[ours], per_seed[hre], reps
-                    )
-        _plot(out, game, points, alphas)
-        summary["games"][game] = game_summary
+        sections = {"headline": _headline(game)}
+        for partner in GAMES[game]["eval"]:
+            section = _partner_summary(out, game, partner, seeds, alphas, reps)
+            if section is not None:
+                sections[partner] = section
+        if len(sections) > 1:
+            summary["games"][game] = sections
     write_json_atomic(out / "frontiers.json", summary)
     with atomic_open(out / "frontiers.md", "w") as file:
-        file.write(format_markdown(summary, alphas))
+        file.write(format_markdown(summary))
     return summary
 
 
-def _plot(out: pathlib.Path, game: str, points: dict, alphas: tuple[float, ...]) -> None:
+def _partner_summary(
+    out: pathlib.Path, game: str, partner: str, seeds: list[int], alphas: tuple[float, ...], reps: int
+) -> dict | None:
+    episodes: dict[str, list[np.ndarray]] = {}
+    found_seeds: dict[str, list[int]] = {}
+    for seed in seeds:
+        for run in frontier_runs(game, seed, alphas):
+            path = run.folder(out) / f"eval_{partner}.json"
+            if path.exists():
+                episodes.setdefault(run.name, []).append(_episodes(json.loads(path.read_text())))
+                found_seeds.setdefault(run.name, []).append(seed)
+    pi0_path = _pi0_eval(out, game, partner)
+    if not episodes or not pi0_path.exists():
+        return None
+    rng = np.random.default_rng(0)
+    points = {}
+    for name, per_seed in {**episodes, "pi_0": [_episodes(json.loads(pi0_path.read_text()))]}.items():
+        replicates = frontier.hierarchical_bootstrap(per_seed, reps, rng)
+        points[name] = {
+            "task": float(np.mean([eps[:, 0].mean() for eps in per_seed])),
+            "human": float(np.mean([eps[:, 1].mean() for eps in per_seed])),
+            "task_ci": np.percentile(replicates[:, 0], [2.5, 97.5]).tolist(),
+            "human_ci": np.percentile(replicates[:, 1], [2.5, 97.5]).tolist(),
+            "seeds": found_seeds.get(name, []),
+            "episodes_per_seed": int(len(per_seed[0])),
+        }
+    section: dict = {"points": points, "matched_retention": {}, "improvement_over_hre": {}}
+    for method in frontier.METHODS:
+        try:
+            section["matched_retention"][method] = frontier.matched_retention_ratio(episodes, method, alphas, reps=reps)
+        except KeyError as error:  # a point not run yet
+            section["matched_retention"][method] = {"missing": str(error)}
+    for method in ("rlhg_gain", "rlhg_positive_gain"):
+        for alpha in alphas:
+            ours, hre = frontier.point_name(method, alpha), frontier.point_name("hre", alpha)
+            if ours in episodes and hre in episodes and min(len(episodes[ours]), len(episodes[hre])) >= 2:
+                per_seed = {name: np.array([eps[:, 1].mean() for eps in episodes[name]]) for name in (ours, hre)}
+                section["improvement_over_hre"][ours] = frontier.probability_of_improvement(
+                    per_seed[ours], per_seed[hre], reps
+                )
+    _plot(out, game, partner, points, alphas)
+    return section
+
+
+def _plot(out: pathlib.Path, game: str, partner: str, points: dict, alphas: tuple[float, ...]) -> None:
     lines, cis = {}, {}
     for method in frontier.METHODS:
         names = [frontier.point_name(method, alpha) for alpha in (0.0, *alphas)]
@@ -130,35 +142,38 @@ def _plot(out: pathlib.Path, game: str, points: dict, alphas: tuple[float, ...])
         cis[method] = np.array([[points[n]["task_ci"], points[n]["human_ci"]] for n in names])
     pi0 = points["pi_0"]
     extra = {"pi_0": ((pi0["task"], pi0["human"]), (pi0["task_ci"], pi0["human_ci"]))}
-    title = f"{game}: task vs human return over alpha {', '.join(f'{a:g}' for a in alphas)} (alpha 0 = PPO continued)"
-    frontier.plot_frontiers(lines, cis, str(out / f"frontier_{game}.png"), title, extra)
+    title = f"{game} with {partner}: alpha {', '.join(f'{a:g}' for a in alphas)} (0 = PPO continued)"
+    frontier.plot_frontiers(lines, cis, str(out / f"frontier_{game}_{partner}.png"), title, extra)
 
 
-def format_markdown(summary: dict, alphas: tuple[float, ...]) -> str:
-    """The frontier tables: per game, every point with its CIs, then the comparison at matched task retention."""
+def format_markdown(summary: dict) -> str:
+    """The frontier tables: per game and partner, every point with its CIs, then the comparison at matched retention."""
     lines = ["# Trade-off frontiers (study v2)", "", f"Machine: {summary['machine']}.", ""]
-    for game, game_summary in summary["games"].items():
-        points = game_summary["points"]
-        lines += [f"## {game} (evaluated with {game_summary['partner']})", "", f"![frontier](frontier_{game}.png)", ""]
-        lines += ["| agent | seeds | episodes/seed | task [95 % CI] | human [95 % CI] |", "|---|---|---|---|---|"]
-        for name, point in points.items():
-            task = f"{point['task']:.2f} [{point['task_ci'][0]:.2f}, {point['task_ci'][1]:.2f}]"
-            human = f"{point['human']:.2f} [{point['human_ci'][0]:.2f}, {point['human_ci'][1]:.2f}]"
-            seeds = len(point["seeds"]) or 1
-            lines.append(f"| {name} | {seeds} | {point['episodes_per_seed']} | {task} | {human} |")
-        lines += ["", f"Human return at {frontier.RETENTION:.0%} of PPO continued's task return, / PPO continued's:", ""]
-        lines += ["| method | ratio [95 % CI] |", "|---|---|"]
-        for method, result in game_summary["matched_retention"].items():
-            if "ratio" in result:
-                lines.append(f"| {method} | {result['ratio']:.3f} [{result['ci'][0]:.3f}, {result['ci'][1]:.3f}] |")
-            else:
-                lines.append(f"| {method} | not all points run ({result['missing']}) |")
-        if game_summary["improvement_over_hre"]:
-            lines += ["", "Probability that a seed of the RLHG mode gives the human more than a seed of HRE (rliable):", ""]
-            lines += ["| run | P(improvement) [95 % CI] |", "|---|---|"]
-            for name, result in game_summary["improvement_over_hre"].items():
-                lines.append(f"| {name} vs HRE | {result['probability']:.2f} [{result['ci'][0]:.2f}, {result['ci'][1]:.2f}] |")
-        lines.append("")
+    for game, sections in summary["games"].items():
+        for partner, section in sections.items():
+            if partner == "headline":
+                continue
+            role = "headline partner" if partner == sections["headline"] else "a partner never trained with"
+            lines += [f"## {game} with {partner} ({role})", "", f"![frontier](frontier_{game}_{partner}.png)", ""]
+            lines += ["| agent | seeds | episodes/seed | task [95 % CI] | human [95 % CI] |", "|---|---|---|---|---|"]
+            for name, point in section["points"].items():
+                task = f"{point['task']:.2f} [{point['task_ci'][0]:.2f}, {point['task_ci'][1]:.2f}]"
+                human = f"{point['human']:.2f} [{point['human_ci'][0]:.2f}, {point['human_ci'][1]:.2f}]"
+                lines.append(f"| {name} | {len(point['seeds']) or 1} | {point['episodes_per_seed']} | {task} | {human} |")
+            lines += ["", f"Human return at {frontier.RETENTION:.0%} of PPO continued's task return, / PPO continued's:", ""]
+            lines += ["| method | ratio [95 % CI] |", "|---|---|"]
+            for method, result in section["matched_retention"].items():
+                if "ratio" in result:
+                    lines.append(f"| {method} | {result['ratio']:.3f} [{result['ci'][0]:.3f}, {result['ci'][1]:.3f}] |")
+                else:
+                    lines.append(f"| {method} | not all points run ({result['missing']}) |")
+            if section["improvement_over_hre"]:
+                lines += ["", "P(a seed of the RLHG mode gives the human more than a seed of HRE), rliable:", ""]
+                lines += ["| run | P(improvement) [95 % CI] |", "|---|---|"]
+                for name, result in section["improvement_over_hre"].items():
+                    probability, (low, high) = result["probability"], result["ci"]
+                    lines.append(f"| {name} vs HRE | {probability:.2f} [{low:.2f}, {high:.2f}] |")
+            lines.append("")
     return "\n".join(lines)
 
 

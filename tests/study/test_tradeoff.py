@@ -52,7 +52,9 @@ def test_summary_of_known_evaluations(tmp_path):
             task = 10.0 - 0.2 * alpha + rng.normal(0, 0.1, 20)
             _write_eval(run.folder(tmp_path) / "eval_novice.json", task, 4.0 + alpha + bonus + rng.normal(0, 0.1, 20))
     _write_eval(tmp_path / "Tag" / "pi_0" / "eval_novice.json", np.full(20, 9.0), np.full(20, 3.0))
-    summary = tradeoff.summarize(tmp_path, ["Tag"], [0, 1], alphas, reps=200)["games"]["Tag"]
+    games = tradeoff.summarize(tmp_path, ["Tag"], [0, 1], alphas, reps=200)["games"]
+    assert set(games["Tag"]) == {"headline", "novice"}  # no evaluation with the expert here
+    summary = games["Tag"]["novice"]
     # 95 % of task 10 is 9.5 = alpha 2.5: beyond the last point, so the best feasible point is alpha 2 (human 6)
     hre = summary["matched_retention"]["hre"]
     assert hre["ratio"] == pytest.approx(6.0 / 4.0, abs=0.05) and hre["ci"][0] < hre["ratio"] < hre["ci"][1]
@@ -64,6 +66,6 @@ def test_summary_of_known_evaluations(tmp_path):
         *[f"rlhg_positive_gain_alpha{a:g}" for a in alphas],
     }
     assert summary["improvement_over_hre"]["rlhg_gain_alpha2"]["probability"] == 1.0
-    assert (tmp_path / "frontier_Tag.png").stat().st_size > 10_000
+    assert (tmp_path / "frontier_Tag_novice.png").stat().st_size > 10_000
     text = (tmp_path / "frontiers.md").read_text()
     assert "| rlhg_gain |" in text and "P(improvement)" in text
