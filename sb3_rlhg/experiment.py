@@ -1,5 +1,6 @@
 """The pipeline of the paper, in one function: pretrain a self-centred PPO, then fine-tune RLHG and HRE from it."""
 
+import io
 import os
 import pathlib
 from collections.abc import Callable
@@ -24,6 +25,8 @@ _ZOO_KEYS = ("n_envs", "n_timesteps", "policy", "env_kwargs", "primitive_value_t
 
 #: The quickstart's and the learning benchmark's hyperparameters and budgets: zoo YAML files, one per algorithm
 QUICKSTART_CONFIGS = pathlib.Path(__file__).resolve().parents[1] / "zoo_configs" / "quickstart"
+#: The committed, converged pi_0 of the headline games (``<env id with / as ->.zip``, scripts/pretrain_pi0.py)
+PRETRAINED_AGENTS = pathlib.Path(__file__).resolve().parents[1] / "zoo_configs" / "pretrained"
 
 
 def games_of(folder: str | os.PathLike[str] = QUICKSTART_CONFIGS) -> dict[str, str]:
@@ -65,8 +68,10 @@ def pipeline_from_zoo_configs(folder: str | os.PathLike[str], env_id: str) -> di
     def arguments(entry: dict[str, Any]) -> dict[str, Any]:
         return {key: value for key, value in entry.items() if key not in _ZOO_KEYS}
 
+    committed = PRETRAINED_AGENTS / f"{env_id.replace('/', '-')}.zip"
     return {
         "make_env": make_env,
+        "pretrained": committed if committed.is_file() else None,
         "pretrain_timesteps": int(ppo["n_timesteps"]),
         "finetune_timesteps": int(rlhg["n_timesteps"]),
         "primitive_value_timesteps": int(rlhg["primitive_value_timesteps"]),
@@ -96,10 +101,11 @@ def pretrain_and_finetune(
     hre_kwargs: dict[str, Any] | None = None,
     out_dir: str | os.PathLike[str] | None = None,
     progress_bar: bool = False,
+    pretrained: str | os.PathLike[str] | None = None,
 ) -> PipelineResult:
     """
-    Pretrain PPO on the task reward with the partner (``pi_0``), fine-tune RLHG (Stage I, then II)
-    and HRE from it for the same number of steps, and evaluate all three on a separately seeded env.
+    Pretrain PPO on the task reward with the partner (``pi_0``), or load it; continue PPO, and fine-tune RLHG
+    (Stage I, then II) and HRE, all from it for the same number of steps; evaluate all four on a separately seeded env.
 
     :param make_env: ``seed -> VecEnv`` with the human partner
     :param seed: seed of the run (the evaluation env uses ``seed + 10_000``)
@@ -112,6 +118,7 @@ def pretrain_and_finetune(
     :param hre_kwargs: extra HRE arguments
     :param out_dir: where to save the three models (atomically), if given
     :param progress_bar: show progress bars
+    :param pretrained: the zip of a trained ``pi_0`` (e.g. the committed one): no pretraining then
     """
 
     def bar(label: str) -> list[LabelledProgressBar] | None:
@@ -119,16 +126,26 @@ def pretrain_and_finetune(
 
     result = PipelineResult(seed=seed)
     env = make_env(seed)
-    pretrained = PPO("MlpPolicy", env, seed=seed, **(ppo_kwargs or {}))
-    pretrained.learn(pretrain_timesteps, callback=bar("PPO pretraining (pi_0)"))
-    rlhg = RLHG.from_pretrained(
-        pretrained, env, seed=seed, primitive_value_timesteps=primitive_value_timesteps, **(rlhg_kwargs or {})
-    )
+    if pretrained is None:
+        pi_0 = PPO("MlpPolicy", env, seed=seed, **(ppo_kwargs or {}))
+        pi_0.learn(pretrain_timesteps, callback=bar("PPO pretraining (pi_0)"))
+        zip_bytes = io.BytesIO()
+        pi_0.save(zip_bytes)
+    else:
+        zip_bytes = io.BytesIO(pathlib.Path(pretrained).read_bytes())
+    # Every continuation starts from the same zip the same way (weights and optimiser state). PPO.load unpickles:
+    # the zip is this run's own pi_0 or the project's committed one.
+    pi_0 = PPO.load(io.BytesIO(zip_bytes.getvalue()), env=env, device="cpu")
+    continued = PPO.load(io.BytesIO(zip_bytes.getvalue()), env=make_env(seed), device="cpu")
+    continued.set_random_seed(seed)  # as RLHG and HRE seed themselves
+    continued.learn(finetune_timesteps, callback=bar("PPO continued"), reset_num_timesteps=False)
+    rlhg_kwargs = {"primitive_value_timesteps": primitive_value_timesteps, **(rlhg_kwargs or {})}
+    rlhg = RLHG.from_pretrained(pi_0, env, seed=seed, **rlhg_kwargs)
     rlhg.estimate_primitive_value(primitive_value_timesteps, callback=bar("RLHG Stage I (V_phi, policy frozen)"))
     rlhg.learn(finetune_timesteps, callback=bar("RLHG Stage II"))
-    hre = HRE.from_pretrained(pretrained, env, seed=seed, **(hre_kwargs or {}))
+    hre = HRE.from_pretrained(pi_0, make_env(seed), seed=seed, **(hre_kwargs or {}))
     hre.learn(finetune_timesteps, callback=bar("HRE"))
-    result.models = {"ppo_pretrained": pretrained, "rlhg": rlhg, "hre": hre}
+    result.models = {"ppo_pretrained": pi_0, "ppo_continued": continued, "hre": hre, "rlhg": rlhg}
     result.primitive_value_explained_variance = rlhg.primitive_value_explained_variance
     for name, model in result.models.items():
         label = f"seed {seed}: evaluating {name}" if progress_bar else False
@@ -143,7 +160,7 @@ def _ci95_half_width(values: np.ndarray) -> float:
     return float(1.96 * values.std(ddof=1) / np.sqrt(len(values))) if len(values) > 1 else float("nan")
 
 
-def summarize(results: list[PipelineResult], reference: str = "ppo_pretrained") -> dict[str, dict[str, float]]:
+def summarize(results: list[PipelineResult], reference: str = "ppo_continued") -> dict[str, dict[str, float]]:
     """
     Per agent: the mean task and human return per episode, their spread (``*_err``: with one seed the 95 % CI
     half-width over its episodes, with several the standard deviation over the seeds' means), and the
@@ -174,8 +191,8 @@ def summarize(results: list[PipelineResult], reference: str = "ppo_pretrained") 
     return summary
 
 
-def format_table(summary: dict[str, dict[str, float]], n_seeds: int) -> str:
-    """The summary as a text table that says what its numbers are."""
+def format_table(summary: dict[str, dict[str, float]], n_seeds: int, reference: str = "ppo_continued") -> str:
+    """The summary (of :func:`summarize` with the same ``reference``) as a text table that says what its numbers are."""
     n_episodes = next(iter(summary.values()))["n_episodes"]
     spread = f"95 % CI over the {n_episodes} episodes" if n_seeds == 1 else f"± std over {n_seeds} seeds"
     lines = [
@@ -191,5 +208,5 @@ def format_table(summary: dict[str, dict[str, float]], n_seeds: int) -> str:
         lines.append(
             f"{name:<16}{task:>22}{human:>22}{s['human_gain_mean']:>12.2f}{s['task_ratio_mean']:>12.3f}{s['human_ratio_mean']:>12.2f}"
         )
-    lines.append(f"(human gain: human return minus {next(iter(summary))}'s; ratios: to {next(iter(summary))}'s, seed by seed)")
+    lines.append(f"(human gain: human return minus {reference}'s; ratios: to {reference}'s, seed by seed)")
     return "\n".join(lines)

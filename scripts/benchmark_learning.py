@@ -63,8 +63,8 @@ def main() -> None:
         )
         per_seed = {name: (r.task.mean(), r.human.mean()) for name, r in results[-1].returns.items()}
         print(f"seed {seed}: " + "  ".join(f"{n} task {t:.2f} human {h:.2f}" for n, (t, h) in per_seed.items()), flush=True)
-    summary = summarize(results)
-    print(format_table(summary, len(results)))
+    summary = summarize(results, reference="ppo_pretrained")  # its targets are ratios to pi_0
+    print(format_table(summary, len(results), reference="ppo_pretrained"))
     rlhg = summary["rlhg"]
     checks = {
         "rlhg human return >= 1.3x pretrained (mean over seeds)": rlhg["human_ratio_mean"] >= 1.3,

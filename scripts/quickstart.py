@@ -1,7 +1,7 @@
 """
-The README's main job, end to end on the default game: pretrain a self-centred PPO with the human
-partner, run RLHG's Stage I, fine-tune RLHG and HRE from the same checkpoint, evaluate all three,
-print a table and save a PNG.
+The README's main job, end to end on the default game: start from the committed, converged self-centred PPO
+(pi_0, zoo_configs/pretrained; games without one pretrain it here), continue PPO, run RLHG's Stage I, fine-tune RLHG
+and HRE, all from the same zip for the same steps, evaluate all four, print a table and save a PNG.
 
     .venv/bin/python scripts/quickstart.py                    # Tag (mpe2 simple_tag, novice human), 1 seed
     .venv/bin/python scripts/quickstart.py --game CoinShare   # the small test game, where the effect is clear
@@ -40,6 +40,7 @@ def main() -> None:
     parser.add_argument("--scale", type=float, default=1.0, help="multiply every step budget (e.g. 0.1 for a smoke run)")
     parser.add_argument("--out", type=pathlib.Path, default=pathlib.Path("runs/quickstart"))
     parser.add_argument("--no-progress-bar", action="store_true")
+    parser.add_argument("--pretrain", action="store_true", help="train pi_0 here even if the game has a committed one")
     args = parser.parse_args()
     th.set_num_threads(1)  # small MLPs: one thread is fastest
 
@@ -47,12 +48,14 @@ def main() -> None:
     results: list[PipelineResult] = []
     start = time.time()
     for seed in args.seeds:
-        print(f"== {args.game}, seed {seed}: PPO pretraining, RLHG (Stage I + II), HRE")
+        start_from = "PPO pretraining" if args.pretrain or game["pretrained"] is None else f"pi_0 from {game['pretrained']}"
+        print(f"== {args.game}, seed {seed}: {start_from}, PPO continued, RLHG (Stage I + II), HRE")
         results.append(
             pretrain_and_finetune(
                 game["make_env"],
                 seed,
                 pretrain_timesteps=int(game["pretrain_timesteps"] * args.scale),
+                pretrained=None if args.pretrain else game["pretrained"],
                 finetune_timesteps=int(game["finetune_timesteps"] * args.scale),
                 primitive_value_timesteps=int(game["primitive_value_timesteps"] * args.scale),
                 eval_episodes=args.eval_episodes,

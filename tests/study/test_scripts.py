@@ -33,17 +33,20 @@ def test_quickstart_end_to_end(tmp_path, game):
         "--out",
         str(tmp_path),
     )
-    assert "ppo_pretrained" in out and "rlhg" in out and "hre" in out
+    assert "ppo_pretrained" in out and "ppo_continued" in out and "rlhg" in out and "hre" in out
+    # Tag starts from its committed, converged pi_0; CoinShare has none and pretrains
+    assert ("pi_0 from" in out and "rlhg-Tag-v0.zip" in out) if game == "Tag" else "PPO pretraining" in out
     # the table says what its numbers are, with a 95 % CI over the episodes of the one seed
     assert "Return per episode (mean, 95 % CI over the 2 episodes; 2 evaluation episodes per agent and seed)" in out
     assert "± 0.00" not in out
     assert "V_phi explained variance after Stage I" in out and "1 means V_phi predicts" in out
     summary = json.loads((tmp_path / "summary.json").read_text())
-    assert set(summary["agents"]) == {"ppo_pretrained", "rlhg", "hre"}
+    assert set(summary["agents"]) == {"ppo_pretrained", "ppo_continued", "rlhg", "hre"}
     png = (tmp_path / "quickstart.png").read_bytes()
     assert png.startswith(b"\x89PNG") and len(png) > 10_000
     assert sorted(p.name for p in (tmp_path / "models").iterdir()) == [
         "hre_seed0.zip",
+        "ppo_continued_seed0.zip",
         "ppo_pretrained_seed0.zip",
         "rlhg_seed0.zip",
     ]
