@@ -48,6 +48,7 @@ class RLHGRolloutBuffer(RolloutBuffer):
     (other parameters: see ``RolloutBuffer``)
     """
 
+    _PER_GOAL = ("human_values", "primitive_values", "gain_values", "human_returns", "human_advantages", "gains")
     human_rewards: np.ndarray
     human_present: np.ndarray
     human_values: np.ndarray
@@ -80,7 +81,7 @@ class RLHGRolloutBuffer(RolloutBuffer):
         per_goal = (self.buffer_size, self.n_envs, self.n_human_goals)
         self.human_rewards = np.zeros(per_goal, dtype=np.float32)
         self.human_present = np.zeros((self.buffer_size, self.n_envs), dtype=np.float32)
-        for name in ("human_values", "primitive_values", "gain_values", "human_returns", "human_advantages", "gains"):
+        for name in self._PER_GOAL:
             setattr(self, name, np.zeros(per_goal, dtype=np.float32))
         self.task_advantages = np.zeros((self.buffer_size, self.n_envs), dtype=np.float32)
         self._human_flat = False
@@ -143,11 +144,11 @@ class RLHGRolloutBuffer(RolloutBuffer):
         ).astype(np.float32)
 
     def _flatten_human(self) -> None:
-        """Once per rollout: the human targets in the env-major sample order of PPO's ``get`` (``swap_and_flatten``)."""
+        """Once per rollout: the human estimates and targets in the env-major order of PPO's ``get`` (SB3 flattens its own)."""
         if self._human_flat:
             return
-        self.human_returns = self.swap_and_flatten(self.human_returns)
-        self.gains = self.swap_and_flatten(self.gains)
+        for name in (*self._PER_GOAL, "task_advantages"):  # the raw human_rewards stay, as SB3 keeps its rewards
+            setattr(self, name, self.swap_and_flatten(getattr(self, name)))
         self.human_present = self.human_present.swapaxes(0, 1).reshape(-1)
         self._human_flat = True
 
