@@ -6,6 +6,7 @@ Every method's frontier starts at ``alpha = 0``, which is PPO continued itself (
 train exactly as PPO, a tested property), and then visits its alphas in increasing order.
 """
 
+import pathlib
 from collections.abc import Mapping, Sequence
 
 import numpy as np
@@ -151,6 +152,13 @@ def plot_frontiers(
         yerr = np.abs(np.array(ci[1]) - point[1]).reshape(2, 1)
         axis.errorbar([point[0]], [point[1]], xerr=xerr, yerr=yerr, marker="s", color="black", capsize=3, linestyle="")
         axis.annotate(label, point, textcoords="offset points", xytext=(6, -12))
+    save_task_human_figure(fig, axis, title, path)
+
+
+def save_task_human_figure(fig, axis, title: str, path: str | pathlib.Path) -> None:
+    """Label a task (x) against human return (y) plot, save it and close it."""
+    import matplotlib.pyplot as plt
+
     axis.set_xlabel("task return")
     axis.set_ylabel("human return")
     axis.set_title(title)

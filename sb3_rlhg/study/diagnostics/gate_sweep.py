@@ -21,6 +21,7 @@ from sb3_rlhg import RLHG
 from sb3_rlhg.evaluation import evaluate_human_gain
 from sb3_rlhg.files import write_json_atomic
 from sb3_rlhg.study import runs as study
+from sb3_rlhg.study.frontier import save_task_human_figure
 from sb3_rlhg.study.tradeoff import EVAL_SEED, frontier_runs, pretrained_zip
 from sb3_rlhg.zoo import resolve_partners
 
@@ -80,13 +81,7 @@ def plot(rows_per_seed: list[list[dict]], path: pathlib.Path, title: str) -> Non
     axis.plot(task.mean(axis=0), human.mean(axis=0), marker="o", color="black", label=f"mean of {len(task)} seeds")
     for index, label in ((0, "gate always on"), (-1, "always off")):
         axis.annotate(label, (task.mean(axis=0)[index], human.mean(axis=0)[index]), textcoords="offset points", xytext=(5, 5))
-    axis.set_xlabel("task return")
-    axis.set_ylabel("human return")
-    axis.set_title(title)
-    axis.legend()
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_task_human_figure(fig, axis, title, path)
 
 
 def main() -> None:
