@@ -19,7 +19,12 @@ from sb3_rlhg.study.runs import GAMES, ROOT, Run, evaluate, evaluate_zip, evalua
 PRETRAINED_DIR = ROOT / "zoo_configs" / "pretrained"
 #: the games of the frontiers: evaluation episodes per agent (with each evaluation partner) and every continuation's
 #: steps (Stage I comes on top, at the study's length)
-FRONTIER_GAMES = {"Tag": {"episodes": 200, "steps": 60_000}, "Overcooked-cramped_room": {"episodes": 100, "steps": 60_000}}
+FRONTIER_GAMES = {
+    "Tag": {"episodes": 200, "steps": 60_000},
+    "Overcooked-cramped_room": {"episodes": 100, "steps": 60_000},
+    # the aligned control: the human's goal is the team's survival (run with --alphas 2 --methods hre rlhg_gain)
+    "KAZ": {"episodes": 100, "steps": 150_000},
+}
 #: seed of the evaluation episodes: the same for every agent, and no training run uses it
 EVAL_SEED = 90_000
 
@@ -29,11 +34,14 @@ def pretrained_zip(game: str) -> pathlib.Path:
     return PRETRAINED_DIR / f"{GAMES[game]['env'].replace('/', '-')}.zip"
 
 
-def frontier_runs(game: str, seed: int, alphas: tuple[float, ...] = frontier.ALPHAS) -> list[Run]:
-    """PPO continued and every method at every alpha, for one seed, all from the committed pi_0."""
+def frontier_runs(
+    game: str, seed: int, alphas: tuple[float, ...] = frontier.ALPHAS, methods: tuple[str, ...] = tuple(frontier.METHODS)
+) -> list[Run]:
+    """PPO continued and each method at every alpha, for one seed, all from the committed pi_0."""
     start = {"start_from_pretrained": True, "pretrained": pretrained_zip(game), "steps": FRONTIER_GAMES[game]["steps"]}
     runs = [Run(game, seed, "ppo_continued", "ppo", **start)]
-    for method, (algo, params) in frontier.METHODS.items():
+    for method in methods:
+        algo, params = frontier.METHODS[method]
         for alpha in alphas:
             runs.append(Run(game, seed, frontier.point_name(method, alpha), algo, {**params, "alpha": alpha}, **start))
     return runs
@@ -43,7 +51,14 @@ def _headline(game: str) -> str:
     return GAMES[game]["headline"]
 
 
-def run_all(games: list[str], seeds: list[int], out: pathlib.Path, scale: float, alphas: tuple[float, ...]) -> None:
+def run_all(
+    games: list[str],
+    seeds: list[int],
+    out: pathlib.Path,
+    scale: float,
+    alphas: tuple[float, ...],
+    methods: tuple[str, ...] = tuple(frontier.METHODS),
+) -> None:
     """Train and evaluate every run (resumable: finished runs and evaluations are skipped)."""
     for game in games:
         zip_path = pretrained_zip(game)
@@ -54,7 +69,7 @@ def run_all(games: list[str], seeds: list[int], out: pathlib.Path, scale: float,
             path = _pi0_eval(out, game, partner)
             evaluate_zip(zip_path, "ppo", game, partner, episodes, evaluates_by_argmax(game), EVAL_SEED, path)
         for seed in seeds:
-            for run in frontier_runs(game, seed, alphas):
+            for run in frontier_runs(game, seed, alphas, methods):
                 train(run, out, scale)
                 for partner in GAMES[game]["eval"]:
                     evaluate(run, out, partner, episodes, eval_seed=EVAL_SEED)
@@ -138,6 +153,8 @@ def _plot(out: pathlib.Path, game: str, partner: str, points: dict, alphas: tupl
     for method in frontier.METHODS:
         names = [frontier.point_name(method, alpha) for alpha in (0.0, *alphas)]
         names = [name for name in names if name in points]
+        if len(names) < 2:  # the method was not run: PPO continued alone is no frontier
+            continue
         lines[method] = np.array([[points[n]["task"], points[n]["human"]] for n in names])
         cis[method] = np.array([[points[n]["task_ci"], points[n]["human_ci"]] for n in names])
     pi0 = points["pi_0"]
@@ -185,12 +202,13 @@ def main() -> None:
     parser.add_argument("--games", nargs="+", choices=sorted(FRONTIER_GAMES), default=sorted(FRONTIER_GAMES))
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
     parser.add_argument("--alphas", type=float, nargs="+", default=list(frontier.ALPHAS))
+    parser.add_argument("--methods", nargs="+", choices=sorted(frontier.METHODS), default=list(frontier.METHODS))
     parser.add_argument("--scale", type=float, default=1.0, help="multiply every step budget (smoke runs)")
     parser.add_argument("--out", type=pathlib.Path, default=ROOT / "runs" / "frontiers")
     parser.add_argument("--summarize-only", action="store_true")
     args = parser.parse_args()
     alphas = tuple(args.alphas)
     if not args.summarize_only:
-        run_all(args.games, args.seeds, args.out, args.scale, alphas)
+        run_all(args.games, args.seeds, args.out, args.scale, alphas, tuple(args.methods))
     summarize(args.out, args.games, args.seeds, alphas)
     print(f"wrote {args.out / 'frontiers.json'} and {args.out / 'frontiers.md'}")
