@@ -206,9 +206,18 @@ def main() -> None:
     parser.add_argument("--scale", type=float, default=1.0, help="multiply every step budget (smoke runs)")
     parser.add_argument("--out", type=pathlib.Path, default=ROOT / "runs" / "frontiers")
     parser.add_argument("--summarize-only", action="store_true")
+    parser.add_argument("--publish", action="store_true", help="copy the summary to results/ and docs/ (frontiers.*)")
     args = parser.parse_args()
     alphas = tuple(args.alphas)
     if not args.summarize_only:
         run_all(args.games, args.seeds, args.out, args.scale, alphas, tuple(args.methods))
     summarize(args.out, args.games, args.seeds, alphas)
     print(f"wrote {args.out / 'frontiers.json'} and {args.out / 'frontiers.md'}")
+    if args.publish:
+        import shutil
+
+        shutil.copy(args.out / "frontiers.json", ROOT / "results" / "frontiers.json")
+        shutil.copy(args.out / "frontiers.md", ROOT / "docs" / "frontiers.md")
+        for png in args.out.glob("frontier_*.png"):
+            shutil.copy(png, ROOT / "docs" / png.name)
+        print("published to results/frontiers.json, docs/frontiers.md and docs/frontier_*.png")
