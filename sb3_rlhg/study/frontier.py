@@ -127,7 +127,12 @@ def probability_of_improvement(x_per_seed: np.ndarray, y_per_seed: np.ndarray, r
 
 
 def plot_frontiers(
-    frontiers: Mapping[str, np.ndarray], cis: Mapping[str, np.ndarray], path: str, title: str, extra: Mapping | None = None
+    frontiers: Mapping[str, np.ndarray],
+    cis: Mapping[str, np.ndarray],
+    path: str,
+    title: str,
+    extra: Mapping | None = None,
+    point_labels: Mapping[str, Sequence[str]] | None = None,
 ) -> None:
     """
     Task (x) against human return (y), one line per method through its alphas, 95 % CIs on both axes.
@@ -135,6 +140,7 @@ def plot_frontiers(
     :param frontiers: per method, ``(n_points, 2)`` mean (task, human), alpha 0 first
     :param cis: per method, ``(n_points, 2, 2)``: per point, the (low, high) of task and of human
     :param extra: single labelled points, ``{label: ((task, human), ((task_low, task_high), (human_low, human_high)))}``
+    :param point_labels: per method, a label for each point (e.g. its alpha)
     """
     import matplotlib
 
@@ -146,7 +152,9 @@ def plot_frontiers(
         ci = np.asarray(cis[method])
         xerr = np.abs(ci[:, 0, :].T - points[:, 0])
         yerr = np.abs(ci[:, 1, :].T - points[:, 1])
-        axis.errorbar(points[:, 0], points[:, 1], xerr=xerr, yerr=yerr, marker="o", capsize=3, label=method)
+        line = axis.errorbar(points[:, 0], points[:, 1], xerr=xerr, yerr=yerr, marker="o", capsize=3, label=method)
+        for point, text in zip(points, (point_labels or {}).get(method, []), strict=False):
+            axis.annotate(text, point, textcoords="offset points", xytext=(4, 4), fontsize=8, color=line[0].get_color())
     for label, (point, ci) in (extra or {}).items():
         xerr = np.abs(np.array(ci[0]) - point[0]).reshape(2, 1)
         yerr = np.abs(np.array(ci[1]) - point[1]).reshape(2, 1)

@@ -149,18 +149,19 @@ def _partner_summary(
 
 
 def _plot(out: pathlib.Path, game: str, partner: str, points: dict, alphas: tuple[float, ...]) -> None:
-    lines, cis = {}, {}
+    lines, cis, labels = {}, {}, {}
     for method in frontier.METHODS:
-        names = [frontier.point_name(method, alpha) for alpha in (0.0, *alphas)]
-        names = [name for name in names if name in points]
+        named = [(frontier.point_name(method, alpha), f"{alpha:g}") for alpha in (0.0, *alphas)]
+        names = [name for name, _ in named if name in points]
+        labels[method] = [label for name, label in named if name in points]
         if len(names) < 2:  # the method was not run: PPO continued alone is no frontier
             continue
         lines[method] = np.array([[points[n]["task"], points[n]["human"]] for n in names])
         cis[method] = np.array([[points[n]["task_ci"], points[n]["human_ci"]] for n in names])
     pi0 = points["pi_0"]
     extra = {"pi_0": ((pi0["task"], pi0["human"]), (pi0["task_ci"], pi0["human_ci"]))}
-    title = f"{game} with {partner}: alpha {', '.join(f'{a:g}' for a in alphas)} (0 = PPO continued)"
-    frontier.plot_frontiers(lines, cis, str(out / f"frontier_{game}_{partner}.png"), title, extra)
+    title = f"{game} with {partner}: each point labelled by its alpha (0 = PPO continued)"
+    frontier.plot_frontiers(lines, cis, str(out / f"frontier_{game}_{partner}.png"), title, extra, labels)
 
 
 def format_markdown(summary: dict) -> str:
