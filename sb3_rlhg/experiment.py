@@ -135,8 +135,8 @@ def pretrain_and_finetune(
         zip_bytes = io.BytesIO(pathlib.Path(pretrained).read_bytes())
     # Every continuation starts from the same zip the same way (weights and optimiser state). PPO.load unpickles:
     # the zip is this run's own pi_0 or the project's committed one.
-    pi_0 = PPO.load(io.BytesIO(zip_bytes.getvalue()), env=env, device="cpu")
-    continued = PPO.load(io.BytesIO(zip_bytes.getvalue()), env=make_env(seed), device="cpu")
+    pi_0 = PPO.load(io.BytesIO(zip_bytes.getvalue()), env=env, device="cpu", verbose=0)
+    continued = PPO.load(io.BytesIO(zip_bytes.getvalue()), env=make_env(seed), device="cpu", verbose=0)
     continued.set_random_seed(seed)  # as RLHG and HRE seed themselves
     continued.learn(finetune_timesteps, callback=bar("PPO continued"), reset_num_timesteps=False)
     rlhg_kwargs = {"primitive_value_timesteps": primitive_value_timesteps, **(rlhg_kwargs or {})}

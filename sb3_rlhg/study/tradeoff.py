@@ -99,8 +99,9 @@ def summarize(out: pathlib.Path, games: list[str], seeds: list[int], alphas: tup
         if len(sections) > 1:
             summary["games"][game] = sections
     write_json_atomic(out / "frontiers.json", summary)
+    discussion = ROOT / "docs" / "frontiers_discussion.md"  # written by hand, appended to the generated tables
     with atomic_open(out / "frontiers.md", "w") as file:
-        file.write(format_markdown(summary))
+        file.write(format_markdown(summary) + ("\n" + discussion.read_text() if discussion.exists() else ""))
     return summary
 
 
