@@ -86,6 +86,7 @@ def pretrain(
     check = plateau(timesteps, returns.mean(axis=1))
     record = {"game": game, "env": env_id, "steps": int(timesteps[-1]), "seed": seed, "plateau": check}
     record["curve"] = {"timesteps": timesteps.tolist(), "task_mean": returns.mean(axis=1).tolist()}
+    plot_curve(timesteps, returns, check, ROOT / "docs" / f"pi0_{game}.png", f"{game} pi_0")
     if not check["plateaued"] and not force:
         raise RuntimeError(f"{game}'s pi_0 has not plateaued ({check}): train longer (--steps) or pass --force")
     PRETRAINED_DIR.mkdir(parents=True, exist_ok=True)
@@ -93,7 +94,6 @@ def pretrain(
     shutil.copy(final, target.with_suffix(".zip.tmp"))
     target.with_suffix(".zip.tmp").replace(target)  # atomic: a reader never sees half a zip
     write_json_atomic(target.with_suffix(".json"), record)
-    plot_curve(timesteps, returns, check, ROOT / "docs" / f"pi0_{game}.png", f"{game} pi_0")
     return record
 
 

@@ -21,6 +21,9 @@ RLHG and HRE on rl-zoo3: its YAML schema, ExperimentManager, log layout and Optu
       path of an SB3 policy zip (e.g. a behaviour clone from :mod:`wrappers.demos.cloning`): a new model's actor
       (``mlp_extractor.policy_net`` and ``action_net``) starts from its weights; the critic starts fresh.
       Overcooked's PPO starts from the BC clone of the train trials this way (why: ``docs/findings.md``).
+  ``eval_deterministic``
+      ``false`` makes the periodic evaluation (``--eval-freq``) sample the agent's actions, as KAZ and Overcooked
+      are evaluated (argmax misleads there); default: rl-zoo3's argmax.
   ``alpha``, ``human_advantage``, ``human_learning_rate``, ``primitive_value_timesteps``, ...
       RLHG constructor arguments, passed through as rl-zoo3 passes any key it does not consume.
 

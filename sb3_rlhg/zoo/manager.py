@@ -110,6 +110,7 @@ class RLHGExperimentManager(ExperimentManager):
         super().__init__(*args, **kwargs)
         self.pretrained_agent: str | None = None
         self.init_policy_from: str | None = None
+        self.eval_deterministic: bool | None = None  # the YAML's: None keeps rl-zoo3's choice (argmax)
         self._from_pretrained = False
         self._n_seats = 1
         self._is_rlhg = False
@@ -143,6 +144,12 @@ class RLHGExperimentManager(ExperimentManager):
     ) -> tuple[dict[str, Any], Callable | None, list[BaseCallback], Callable | None]:
         self.pretrained_agent = hyperparams.pop("pretrained_agent", None)
         self.init_policy_from = hyperparams.pop("init_policy_from", None)
+        # Games whose agents must sample (KAZ, Overcooked: argmax gets stuck) are evaluated sampling, or the eval curve
+        # (and a plateau read from it) misleads.
+        eval_deterministic = hyperparams.pop("eval_deterministic", None)
+        if eval_deterministic is not None and not isinstance(eval_deterministic, bool):
+            raise ValueError(f"eval_deterministic in {self.config} must be true or false, got {eval_deterministic!r}")
+        self.eval_deterministic = eval_deterministic
         if self.init_policy_from is not None and not os.path.isfile(self.init_policy_from):
             raise FileNotFoundError(
                 f"init_policy_from {self.init_policy_from!r} in the entry {self.env_name.gym_id!r} of {self.config} "
@@ -311,7 +318,7 @@ class RLHGExperimentManager(ExperimentManager):
                     eval_freq=callback.eval_freq,
                     log_path=self.save_path,
                     best_model_save_path=callback.best_model_save_path,
-                    deterministic=callback.deterministic,
+                    deterministic=callback.deterministic if self.eval_deterministic is None else self.eval_deterministic,
                     verbose=callback.verbose,
                 )
 

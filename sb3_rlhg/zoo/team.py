@@ -20,7 +20,7 @@ TEAM_ENV_IDS: dict[str, dict[str, Any]] = {
 }
 
 #: YAML keys that this module consumes (on top of rl-zoo3's own).
-RLHG_ZOO_KEYS = ("pretrained_agent", "beta", "init_policy_from")
+RLHG_ZOO_KEYS = ("pretrained_agent", "beta", "init_policy_from", "eval_deterministic")
 
 # Env overrides of the Optuna trial running in this thread (beta is sampled for the env, not the model).
 _trial_env = threading.local()

@@ -414,3 +414,24 @@ def test_init_policy_from_in_the_cli(tmp_path, monkeypatch, capsys):
     with pytest.raises(FileNotFoundError, match=r"init_policy_from 'nowhere\.zip'.*does not exist"):
         run_train(monkeypatch, *base, "-f", tmp_path / "l2", "-params", "init_policy_from:'nowhere.zip'")
     assert no_run_folders(tmp_path / "l2")
+
+
+def test_eval_deterministic_false_makes_the_periodic_evaluation_sample(tmp_path, monkeypatch) -> None:
+    from sb3_rlhg.zoo import callbacks
+
+    seen = []
+    original = callbacks.HumanEvalCallback.__init__
+
+    def recording_init(self, *args, **kwargs):
+        seen.append(kwargs["deterministic"])
+        original(self, *args, **kwargs)
+
+    monkeypatch.setattr(callbacks.HumanEvalCallback, "__init__", recording_init)
+    argv = ("--algo", "ppo", "--env", "rlhg/Tag-v0", "-conf", CONFIGS / "ppo.yml", "-n", 128, "-f", tmp_path, "--verbose", 0)
+    argv += ("--eval-freq", 64, "--eval-episodes", 1)
+    params = ("-params", "n_envs:1", "n_steps:64", "batch_size:64")
+    run_train(monkeypatch, *argv, *params)
+    run_train(monkeypatch, *argv, *params, "eval_deterministic:False")
+    assert seen == [True, False]
+    with pytest.raises(ValueError, match="eval_deterministic .* must be true or false, got 'no'"):
+        run_train(monkeypatch, *argv, *params, "eval_deterministic:'no'")

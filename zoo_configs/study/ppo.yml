@@ -3,6 +3,7 @@
 rlhg/KAZ-v0:
   n_envs: 4
   n_timesteps: 300000
+  eval_deterministic: false  # sampled, as the study evaluates this game (argmax misleads here)
   policy: MlpPolicy
   n_steps: 512
   batch_size: 256
@@ -25,6 +26,7 @@ rlhg/Tag-v0:
 rlhg/Overcooked-cramped_room-v0:
   n_envs: 4
   n_timesteps: 250000
+  eval_deterministic: false  # sampled, as the study evaluates this game (argmax misleads here)
   policy: MlpPolicy
   init_policy_from: wrappers/overcooked/models/cramped_room/bc.zip
   n_steps: 400
@@ -38,6 +40,7 @@ rlhg/Overcooked-cramped_room-v0:
 rlhg/Overcooked-coordination_ring-v0:
   n_envs: 4
   n_timesteps: 250000
+  eval_deterministic: false  # sampled, as the study evaluates this game (argmax misleads here)
   policy: MlpPolicy
   init_policy_from: wrappers/overcooked/models/coordination_ring/bc.zip
   n_steps: 400
