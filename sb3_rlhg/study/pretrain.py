@@ -55,7 +55,7 @@ def plot_curve(timesteps: np.ndarray, returns: np.ndarray, check: dict, path: pa
     axis.set_xlabel("environment steps")
     axis.set_ylabel("task return")
     verdict = "plateaued" if check["plateaued"] else "still rising"
-    axis.set_title(f"{title}: {verdict} (last quarter {check['relative_gain']:+.1%} on the one before)")
+    axis.set_title(f"{title}: {verdict} (last quarter {check['relative_gain']:+.1%} on the one before)", fontsize=10)
     axis.legend()
     fig.tight_layout()
     fig.savefig(path, dpi=120)
