@@ -16,7 +16,7 @@ import time
 
 import numpy as np
 
-from sb3_rlhg.files import write_json_atomic
+from sb3_rlhg.files import atomic_open, write_json_atomic
 from sb3_rlhg.study.runs import GAMES, ROOT, STUDY_CONFIGS
 from sb3_rlhg.study.tradeoff import PRETRAINED_DIR, pretrained_zip
 
@@ -91,8 +91,8 @@ def pretrain(
         raise RuntimeError(f"{game}'s pi_0 has not plateaued ({check}): train longer (--steps) or pass --force")
     PRETRAINED_DIR.mkdir(parents=True, exist_ok=True)
     target = pretrained_zip(game)
-    shutil.copy(final, target.with_suffix(".zip.tmp"))
-    target.with_suffix(".zip.tmp").replace(target)  # atomic: a reader never sees half a zip
+    with atomic_open(target, "wb") as file:  # a reader never sees half a zip
+        file.write(final.read_bytes())
     write_json_atomic(target.with_suffix(".json"), record)
     return record
 
