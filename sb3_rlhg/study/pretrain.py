@@ -4,7 +4,8 @@ checked against a plateau criterion, and committed as ``zoo_configs/pretrained/<
 
 Plateau criterion (:func:`plateau`): the mean evaluated task return over the last quarter of the run's evaluations
 is less than ``tolerance`` (default 3 %) above the mean over the quarter before it. A run that fails it is not
-copied unless asked (``force``): train longer instead.
+copied unless asked (``force``): train longer instead, from scratch (``--steps``) or by continuing the finished run
+(``--extend``: the zoo's ``-i``; the study's learning rates are constant, so this is the same as training on).
 """
 
 import json
@@ -62,10 +63,32 @@ def plot_curve(timesteps: np.ndarray, returns: np.ndarray, check: dict, path: pa
     plt.close(fig)
 
 
+def _zoo_cmd(env_id: str, steps: int, folder: pathlib.Path, seed: int, eval_freq: int, eval_episodes: int) -> list:
+    conf = str(STUDY_CONFIGS / "ppo.yml")
+    cmd = [sys.executable, "-m", "sb3_rlhg.train", "--algo", "ppo", "--env", env_id, "-conf", conf]
+    cmd += ["-n", str(steps), "-f", str(folder), "--seed", str(seed), "--num-threads", "1"]
+    return cmd + ["--eval-freq", str(eval_freq), "--eval-episodes", str(eval_episodes), "--n-eval-envs", "4"]
+
+
+def _run(cmd: list, folder: pathlib.Path, label: str) -> None:
+    print(f"[{time.strftime('%H:%M:%S')}] {label}: {' '.join(cmd[1:])}", flush=True)
+    folder.mkdir(parents=True)
+    with open(folder / "train.log", "w") as log:
+        subprocess.run(cmd, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT, check=True)
+
+
 def pretrain(
-    game: str, steps: int, out: pathlib.Path, eval_freq: int, eval_episodes: int, seed: int = 0, force: bool = False
+    game: str,
+    steps: int,
+    out: pathlib.Path,
+    eval_freq: int,
+    eval_episodes: int,
+    seed: int = 0,
+    force: bool = False,
+    extend: int = 0,
 ) -> dict:
-    """Train ``game``'s pi_0 (or reuse a finished run in ``out``), check the plateau, commit the zip and its curve."""
+    """Train ``game``'s pi_0 (or reuse a finished run in ``out``), optionally continue it for ``extend`` more steps,
+    check the plateau on the whole curve, commit the final zip and its curve."""
     env_id = GAMES[game]["env"]
     name = env_id.replace("/", "-")
     folder = out / game
@@ -73,28 +96,44 @@ def pretrain(
     if not final.exists():
         if folder.exists():
             shutil.rmtree(folder)
-        conf = str(STUDY_CONFIGS / "ppo.yml")
-        cmd = [sys.executable, "-m", "sb3_rlhg.train", "--algo", "ppo", "--env", env_id, "-conf", conf]
-        cmd += ["-n", str(steps), "-f", str(folder), "--seed", str(seed), "--num-threads", "1"]
-        cmd += ["--eval-freq", str(eval_freq), "--eval-episodes", str(eval_episodes), "--n-eval-envs", "4"]
-        print(f"[{time.strftime('%H:%M:%S')}] {game} pi_0: {' '.join(cmd[1:])}", flush=True)
-        folder.mkdir(parents=True)
-        with open(folder / "train.log", "w") as log:
-            subprocess.run(cmd, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT, check=True)
-    evaluations = np.load(final.parent / "evaluations.npz")
-    timesteps, returns = evaluations["timesteps"], evaluations["results"]
+        _run(_zoo_cmd(env_id, steps, folder, seed, eval_freq, eval_episodes), folder, f"{game} pi_0")
+    segments = [final]
+    if extend:
+        more = folder / f"extend_{extend}"
+        extended = more / "ppo" / f"{name}_1" / f"{name}.zip"
+        if not extended.exists():
+            if more.exists():
+                shutil.rmtree(more)
+            cmd = _zoo_cmd(env_id, extend, more, seed + 1, eval_freq, eval_episodes) + ["-i", str(final)]
+            _run(cmd, more, f"{game} pi_0, {extend} more steps")
+        segments.append(extended)
+    timesteps, returns = _curve(segments)
     check = plateau(timesteps, returns.mean(axis=1))
     record = {"game": game, "env": env_id, "steps": int(timesteps[-1]), "seed": seed, "plateau": check}
+    if extend:
+        record["extended_by"] = extend
     record["curve"] = {"timesteps": timesteps.tolist(), "task_mean": returns.mean(axis=1).tolist()}
     plot_curve(timesteps, returns, check, ROOT / "docs" / f"pi0_{game}.png", f"{game} pi_0")
     if not check["plateaued"] and not force:
-        raise RuntimeError(f"{game}'s pi_0 has not plateaued ({check}): train longer (--steps) or pass --force")
+        raise RuntimeError(f"{game}'s pi_0 has not plateaued ({check}): train longer (--steps, --extend) or --force")
     PRETRAINED_DIR.mkdir(parents=True, exist_ok=True)
     target = pretrained_zip(game)
     with atomic_open(target, "wb") as file:  # a reader never sees half a zip
-        file.write(final.read_bytes())
+        file.write(segments[-1].read_bytes())
     write_json_atomic(target.with_suffix(".json"), record)
     return record
+
+
+def _curve(segments: list[pathlib.Path]) -> tuple[np.ndarray, np.ndarray]:
+    """The evaluations of a run and its continuations, one curve: each continuation counts its steps from zero
+    (the zoo's ``-i`` resets the step count), so it is shifted by the steps before it."""
+    timesteps, returns, offset = [], [], 0
+    for zip_path in segments:
+        evaluations = np.load(zip_path.parent / "evaluations.npz")
+        timesteps.append(evaluations["timesteps"] + offset)
+        returns.append(evaluations["results"])
+        offset = int(timesteps[-1][-1])
+    return np.concatenate(timesteps), np.concatenate(returns)
 
 
 def main() -> None:
@@ -107,8 +146,9 @@ def main() -> None:
     parser.add_argument("--eval-episodes", type=int, default=40)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--out", type=pathlib.Path, default=ROOT / "runs" / "pretrain")
+    parser.add_argument("--extend", type=int, default=0, help="continue the finished run for this many more steps")
     parser.add_argument("--force", action="store_true", help="commit the zip even if the curve has not plateaued")
     args = parser.parse_args()
-    record = pretrain(args.game, args.steps, args.out, args.eval_freq, args.eval_episodes, args.seed, args.force)
+    record = pretrain(args.game, args.steps, args.out, args.eval_freq, args.eval_episodes, args.seed, args.force, args.extend)
     print(json.dumps(record["plateau"], indent=2))
     print(f"wrote {pretrained_zip(args.game)} and its curve (docs/pi0_{args.game}.png)")

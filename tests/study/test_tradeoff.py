@@ -36,6 +36,18 @@ def test_plateau_criterion():
         pretrain.plateau(steps[:5], flat[:5])
 
 
+def test_a_continued_pretraining_run_extends_the_curve(tmp_path):
+    segments = []
+    for index, (steps, results) in enumerate([([500, 1000], [[1.0], [2.0]]), ([500, 1000, 1500], [[3.0], [4.0], [5.0]])]):
+        folder = tmp_path / str(index)
+        folder.mkdir()
+        np.savez(folder / "evaluations.npz", timesteps=np.array(steps), results=np.array(results))
+        segments.append(folder / "model.zip")
+    timesteps, returns = pretrain._curve(segments)
+    assert timesteps.tolist() == [500, 1000, 1500, 2000, 2500]  # the continuation's steps count on from 1000
+    assert returns[:, 0].tolist() == [1.0, 2.0, 3.0, 4.0, 5.0]
+
+
 def _write_eval(path, task, human):
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps({"task": list(task), "human": list(human)}))
