@@ -1,7 +1,8 @@
 """The game side of sb3-rlhg: real PettingZoo games with an embedded human partner.
 
 - :mod:`wrappers.games`: per-game specifics (KAZ, Tag, Spread): human reward, task reward.
-- :mod:`wrappers.partners`: scripted partners (``novice``/``expert``/``random``) and ``PolicyPartner``.
+- :mod:`wrappers.partners`: scripted partners (``novice``/``expert``/``random``, held-out
+  ``sluggish``/``erratic``), ``PolicyPartner`` and ``NoisyPartner``.
 - :mod:`wrappers.embed`: ``embed_partner`` -> a PettingZoo ParallelEnv over the AI seats.
 - :mod:`wrappers.single`: the single-AI gymnasium view, registered on import as
   ``rlhg/KAZ-v0``, ``rlhg/Tag-v0``, ``rlhg/Spread-v0``.
@@ -20,6 +21,7 @@ from wrappers.overcooked import OvercookedGame
 from wrappers.partners import (
     SKILLS,
     KAZArcherPartner,
+    NoisyPartner,
     Partner,
     PolicyPartner,
     RandomPartner,
@@ -43,6 +45,7 @@ __all__ = [
     "OvercookedGame",
     "Partner",
     "PartnerEmbeddedEnv",
+    "NoisyPartner",
     "PolicyPartner",
     "RandomPartner",
     "SingleAIEnv",

@@ -17,7 +17,11 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 #: Per game: the gymnasium id, the partners the agents are evaluated with, the headline evaluation partner and the
 #: evaluation mode. The hyperparameters, budgets and training partners are the study's zoo YAML files (STUDY_CONFIGS).
-SCRIPTED = {"eval": {"novice": {"partner": "novice"}, "expert": {"partner": "expert"}}}
+SCRIPTED = {
+    "eval": {"novice": {"partner": "novice"}, "expert": {"partner": "expert"}},
+    # the frontiers' family of partners never trained with (wrappers.partners.SKILLS' held-out behaviours)
+    "heldout": {"sluggish": {"partner": "sluggish"}, "erratic": {"partner": "erratic"}},
+}
 #: The committed Overcooked clones (wrappers.overcooked.CLONES_DIR in the checkout), relative to ROOT as the YAML's
 #: init_policy_from paths are: <layout>/bc.zip and h_proxy.zip, the partners "bc" and "h_proxy" of the env.
 CLONES = "wrappers/overcooked/models"
@@ -30,6 +34,8 @@ def _overcooked(layout: str) -> dict:
         # Carroll et al.'s protocol: train with BC (cloned from the train trials: zoo_configs/study), evaluate with
         # H_proxy (test trials): the layout's committed clone, which samples its actions as behaviour-cloned humans do.
         "eval": {"H_proxy": {"partner": "h_proxy"}},
+        # the frontiers' held-out family: H_proxy pressing a random key a quarter of the time
+        "heldout": {"H_proxy_noisy": {"partner": "h_proxy_noisy"}},
         # Stochastic agents, as Carroll et al. evaluate: an argmax policy gets stuck in Overcooked (docs/findings.md).
         "eval_deterministic": False,
         "headline": "H_proxy",
@@ -78,6 +84,12 @@ def settings(run: "Run") -> tuple[dict, dict]:
     env_kwargs = dict(run.env_kwargs) if run.env_kwargs else dict(entry.get("env_kwargs") or {})
     params = {key: value for key, value in entry.items() if key not in ("n_envs", "n_timesteps", "policy", "env_kwargs")}
     return env_kwargs, {**params, **run.params}
+
+
+def eval_partners(game: str, heldout: bool = True) -> dict[str, dict]:
+    """The partners ``game``'s agents are evaluated with (name -> env kwargs): the study's, and with ``heldout`` the
+    frontiers' family of partners never trained with."""
+    return {**GAMES[game]["eval"], **(GAMES[game].get("heldout", {}) if heldout else {})}
 
 
 def evaluates_by_argmax(game: str) -> bool:
@@ -247,7 +259,7 @@ def evaluate_zip(
 
     model = {"ppo": PPO, "hre": HRE, "rlhg": RLHG}[algo].load(zip_path, device="cpu")
     env_id = GAMES[game]["env"]
-    env_kwargs = resolve_partners(GAMES[game]["eval"][partner])
+    env_kwargs = resolve_partners(eval_partners(game)[partner])
     probe = gym.make(env_id, **env_kwargs)
     gate = model.observation_space.shape[0] == probe.observation_space.shape[0] + 1  # trained with the task gate
     probe.close()

@@ -13,17 +13,17 @@ import numpy as np
 
 from sb3_rlhg.files import atomic_open, write_json_atomic
 from sb3_rlhg.study import frontier
-from sb3_rlhg.study.runs import GAMES, ROOT, Run, evaluate, evaluate_zip, evaluates_by_argmax, train
+from sb3_rlhg.study.runs import GAMES, ROOT, Run, eval_partners, evaluate, evaluate_zip, evaluates_by_argmax, train
 
 #: the committed pi_0 of each headline game (``scripts/pretrain_pi0.py`` trains them to a plateau)
 PRETRAINED_DIR = ROOT / "zoo_configs" / "pretrained"
-#: the games of the frontiers: evaluation episodes per agent (with each evaluation partner) and every continuation's
-#: steps (Stage I comes on top, at the study's length)
+#: the games of the frontiers: evaluation episodes per agent with each of the study's partners and with each of the
+#: held-out family (runs.GAMES' "heldout"), and every continuation's steps (Stage I comes on top, at the study's length)
 FRONTIER_GAMES = {
-    "Tag": {"episodes": 200, "steps": 60_000},
-    "Overcooked-cramped_room": {"episodes": 100, "steps": 60_000},
+    "Tag": {"episodes": 200, "heldout_episodes": 100, "steps": 60_000},
+    "Overcooked-cramped_room": {"episodes": 100, "heldout_episodes": 100, "steps": 60_000},
     # the aligned control: the human's goal is the team's survival (run with --alphas 2 --methods hre rlhg_gain)
-    "KAZ": {"episodes": 100, "steps": 150_000},
+    "KAZ": {"episodes": 100, "heldout_episodes": 100, "steps": 150_000},
 }
 #: seed of the evaluation episodes: the same for every agent, and no training run uses it
 EVAL_SEED = 90_000
@@ -64,15 +64,20 @@ def run_all(
         zip_path = pretrained_zip(game)
         if not zip_path.is_file():
             raise FileNotFoundError(f"{zip_path} is missing: train it with scripts/pretrain_pi0.py --game {game}")
-        episodes = FRONTIER_GAMES[game]["episodes"]
-        for partner in GAMES[game]["eval"]:  # the headline partner and the partners never trained with
+        episodes = _episodes_per_partner(game)
+        for partner, count in episodes.items():  # the headline partner and the partners never trained with
             path = _pi0_eval(out, game, partner)
-            evaluate_zip(zip_path, "ppo", game, partner, episodes, evaluates_by_argmax(game), EVAL_SEED, path)
+            evaluate_zip(zip_path, "ppo", game, partner, count, evaluates_by_argmax(game), EVAL_SEED, path)
         for seed in seeds:
             for run in frontier_runs(game, seed, alphas, methods):
                 train(run, out, scale)
-                for partner in GAMES[game]["eval"]:
-                    evaluate(run, out, partner, episodes, eval_seed=EVAL_SEED)
+                for partner, count in episodes.items():
+                    evaluate(run, out, partner, count, eval_seed=EVAL_SEED)
+
+
+def _episodes_per_partner(game: str) -> dict[str, int]:
+    counts = dict.fromkeys(GAMES[game]["eval"], FRONTIER_GAMES[game]["episodes"])
+    return {**counts, **dict.fromkeys(GAMES[game].get("heldout", {}), FRONTIER_GAMES[game]["heldout_episodes"])}
 
 
 def _pi0_eval(out: pathlib.Path, game: str, partner: str | None = None) -> pathlib.Path:
@@ -92,7 +97,7 @@ def summarize(out: pathlib.Path, games: list[str], seeds: list[int], alphas: tup
     summary: dict = {"machine": f"{platform.machine()}, Python {platform.python_version()}, 2 cores, CPU", "games": {}}
     for game in games:
         sections = {"headline": _headline(game)}
-        for partner in GAMES[game]["eval"]:
+        for partner in eval_partners(game):
             section = _partner_summary(out, game, partner, seeds, alphas, reps)
             if section is not None:
                 sections[partner] = section

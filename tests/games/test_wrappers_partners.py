@@ -171,3 +171,67 @@ def test_stochastic_policy_partner_is_seeded_and_leaves_torch_rng_alone(tmp_path
     assert th.rand(1) == expected_next  # the learner's torch stream is untouched
     assert draws(1) == first and draws(2) != first
     assert len(set(first)) > 1  # an untrained policy is near uniform: it really samples
+
+
+class _Counter:
+    """A partner that plays 0, 1, 2, ... and remembers its resets."""
+
+    def __init__(self) -> None:
+        self.t, self.seeds = 0, []
+
+    def reset(self, seed: int | None = None) -> None:
+        self.t = 0
+        self.seeds.append(seed)
+
+    def __call__(self, obs: Any, info: dict) -> int:
+        self.t += 1
+        return self.t % 5
+
+
+def test_noisy_partner_replaces_the_given_share_of_actions_and_reseeds_reproducibly() -> None:
+    from wrappers import NoisyPartner
+
+    partner = NoisyPartner(_Counter(), epsilon=0.25, n_actions=5)
+    runs = []
+    for _ in range(2):
+        partner.reset(7)
+        runs.append([partner(None, {}) for _ in range(4000)])
+    assert runs[0] == runs[1] and partner.partner.seeds == [8, 8]  # the wrapped partner is reseeded too
+    replaced = np.mean([action != (t + 1) % 5 for t, action in enumerate(runs[0])])
+    assert 0.17 < replaced < 0.23  # 0.25 random, of which 1/5 happen to agree
+    assert [NoisyPartner(_Counter(), 0.0, 5)(None, {}) for _ in range(3)] == [1, 1, 1]  # a fresh one each time
+    with pytest.raises(ValueError, match=r"epsilon=1\.5 is out of range"):
+        NoisyPartner(_Counter(), 1.5, 5)
+
+
+@pytest.mark.parametrize("cls", [KAZArcherPartner, TagChaserPartner])
+def test_held_out_skills_are_real_levels_unlike_the_training_ones(cls: type) -> None:
+    sluggish, erratic = cls("sluggish").skill, cls("erratic").skill
+    trained = {cls.SKILLS["novice"], cls.SKILLS["expert"]}
+    assert sluggish not in trained and erratic not in trained
+    assert sluggish.reaction_delay > cls.SKILLS["novice"].reaction_delay and sluggish.aim_noise < erratic.aim_noise
+    assert erratic.idle_prob == 0 and erratic.action_noise > cls.SKILLS["novice"].action_noise
+
+
+def test_no_config_trains_with_a_held_out_partner() -> None:
+    import pathlib
+
+    import yaml
+
+    held_out = {"sluggish", "erratic", "h_proxy_noisy", "h_proxy"}
+    root = pathlib.Path(__file__).resolve().parents[2] / "zoo_configs"
+    for path in root.rglob("*.yml"):
+        for env_id, entry in (yaml.safe_load(path.read_text()) or {}).items():
+            kwargs = (entry or {}).get("env_kwargs") or {}
+            used = {kwargs.get("partner"), kwargs.get("filler")}
+            assert not used & held_out, f"{path.name}: {env_id} trains with a held-out partner {used & held_out}"
+
+
+def test_overcooked_noisy_h_proxy_is_the_clone_with_random_keys() -> None:
+    from wrappers import NoisyPartner
+
+    env = gym.make("rlhg/Overcooked-cramped_room-v0", partner="h_proxy_noisy")
+    partner = env.unwrapped.embedded.partner
+    assert isinstance(partner, NoisyPartner) and isinstance(partner.partner, PolicyPartner)
+    assert partner.epsilon == 0.25 and partner.n_actions == env.action_space.n
+    env.close()

@@ -81,3 +81,16 @@ def test_summary_of_known_evaluations(tmp_path):
     assert (tmp_path / "frontier_Tag_novice.png").stat().st_size > 10_000
     text = (tmp_path / "frontiers.md").read_text()
     assert "| rlhg_gain |" in text and "P(improvement)" in text
+
+
+def test_every_agent_meets_the_held_out_partners_on_their_own_episode_count(tmp_path, monkeypatch):
+    calls = []
+    monkeypatch.setattr(tradeoff, "train", lambda run, out, scale: None)
+    monkeypatch.setattr(tradeoff, "evaluate", lambda run, out, partner, n, eval_seed: calls.append((run.name, partner, n)))
+    monkeypatch.setattr(tradeoff, "evaluate_zip", lambda *args: calls.append(("pi_0", args[3], args[4])))
+    tradeoff.run_all(["Tag"], [0], tmp_path, 1.0, (2.0,), ("hre",))
+    expected = {"novice": 200, "expert": 200, "sluggish": 100, "erratic": 100}
+    assert set(runs.GAMES["Tag"]["heldout"]) == {"sluggish", "erratic"}
+    for name in ("pi_0", "ppo_continued", "hre_alpha2"):
+        assert {partner: n for agent, partner, n in calls if agent == name} == expected
+    assert runs.eval_partners("Tag", heldout=False) == runs.GAMES["Tag"]["eval"]

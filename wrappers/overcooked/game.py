@@ -47,6 +47,8 @@ CLONES_DIR = Path(__file__).resolve().parent / "models"
 CLONE_NAMES = ("bc", "h_proxy")
 #: what the embedding's default partner, ``"expert"``, stands for in Overcooked (there is no scripted expert)
 DEFAULT_CLONE = "bc"
+#: held-out partners built from the clones, never trained with: name -> (clone, probability of a random action)
+NOISY_CLONES = {"h_proxy_noisy": ("h_proxy", 0.25)}
 
 
 def clone_path(layout: str, name: str = DEFAULT_CLONE) -> Path:
@@ -151,8 +153,10 @@ class OvercookedGame(Game):
         ``"bc"`` and ``"h_proxy"`` load the layout's clone (:func:`clone_path`) as a
         :class:`wrappers.PolicyPartner` that samples its actions; ``"expert"``, the embedding's default
         partner, is ``"bc"`` (Overcooked has no scripted levels), so ``gym.make`` needs no partner.
+        ``"h_proxy_noisy"`` is H_proxy pressing a random key a quarter of the time (:data:`NOISY_CLONES`), a
+        partner no config trains with.
 
-        :param level: ``"bc"``, ``"h_proxy"``, ``"expert"`` (= ``"bc"``) or ``"random"``
+        :param level: ``"bc"``, ``"h_proxy"``, ``"h_proxy_noisy"``, ``"expert"`` (= ``"bc"``) or ``"random"``
         :param seat: the human's seat (a clone plays either: its observations are player-centric)
         :return: the partner
         :raises ValueError: another name, or game settings the clones were not trained with
@@ -160,10 +164,16 @@ class OvercookedGame(Game):
         name = DEFAULT_CLONE if level == "expert" else level
         if isinstance(name, str) and name in CLONE_NAMES:
             return self._clone(name, seat)
+        if isinstance(name, str) and name in NOISY_CLONES:
+            from wrappers.partners.policy import NoisyPartner
+
+            clone, epsilon = NOISY_CLONES[name]
+            return NoisyPartner(self._clone(clone, seat), epsilon, int(self.env.action_space(seat).n))
         if level == "random":
             return self._random_or_none(level, seat)
         raise ValueError(
-            f"Overcooked has no scripted {level!r} partner: expected one of {[*CLONE_NAMES, 'expert', 'random']} "
+            f"Overcooked has no scripted {level!r} partner: expected one of "
+            f"{[*CLONE_NAMES, *NOISY_CLONES, 'expert', 'random']} "
             f"('expert' is {DEFAULT_CLONE!r}, the layout's committed clone) or a partner object, "
             "e.g. wrappers.PolicyPartner.load('my_clone.zip')"
         )

@@ -109,3 +109,42 @@ class PolicyPartner:
 
     def __repr__(self) -> str:
         return f"PolicyPartner({self.name}, deterministic={self.deterministic}, gate={self.gate})"
+
+
+class NoisyPartner:
+    """Another partner with a less steady hand: each step, with probability ``epsilon``, a uniformly random action
+    replaces the one the partner chose (the partner still sees every observation, so its own state stays whole).
+
+    :param partner: the partner to perturb (``partner(obs, info) -> action`` with ``reset(seed)``)
+    :param epsilon: probability of a random action, in [0, 1]
+    :param n_actions: size of the seat's Discrete action space
+    """
+
+    def __init__(self, partner: Any, epsilon: float, n_actions: int) -> None:
+        if not 0.0 <= float(epsilon) <= 1.0:
+            raise ValueError(f"epsilon={epsilon!r} is out of range: expected a probability in [0, 1]")
+        if int(n_actions) < 1:
+            raise ValueError(f"n_actions={n_actions!r}: expected a positive action count")
+        self.partner = partner
+        self.epsilon = float(epsilon)
+        self.n_actions = int(n_actions)
+        self.rng = np.random.default_rng()
+
+    def reset(self, seed: int | None = None) -> None:
+        """Reseed this partner and the one it perturbs (with a seed derived from ``seed``)."""
+        self.rng = np.random.default_rng(seed)
+        self.partner.reset(None if seed is None else seed + 1)
+
+    def check_spaces(self, seat: str, observation_space: spaces.Space, action_space: spaces.Space) -> None:
+        """Check the wrapped partner's spaces, if it can."""
+        if hasattr(self.partner, "check_spaces"):
+            self.partner.check_spaces(seat, observation_space, action_space)
+
+    def __call__(self, obs: Any, info: dict[str, Any]) -> int:
+        action = self.partner(obs, info)
+        if self.rng.random() < self.epsilon:
+            return int(self.rng.integers(self.n_actions))
+        return int(action)
+
+    def __repr__(self) -> str:
+        return f"NoisyPartner({self.partner!r}, epsilon={self.epsilon})"

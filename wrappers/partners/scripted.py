@@ -8,6 +8,7 @@ a mismatch fails at construction instead of in the middle of an episode.
 Scripted partners come in skill levels (see :data:`SKILLS`): ``novice`` and ``expert`` differ in
 reaction delay (acting on an observation that is a few steps old), aim noise, action noise (a
 uniformly random action instead of the intended one) and speed (probability of idling a step).
+``sluggish`` and ``erratic`` are held-out behaviours that no config trains with.
 """
 
 from __future__ import annotations
@@ -62,8 +63,14 @@ class Skill:
 SKILLS: dict[str, Skill] = {
     "expert": Skill(reaction_delay=0, aim_noise=0.0, action_noise=0.0, idle_prob=0.0, lead=True),
     "novice": Skill(reaction_delay=2, aim_noise=0.15, action_noise=0.15, idle_prob=0.15, lead=False),
+    # Held-out behaviours: no config trains with these, so a study can test on partners never trained with.
+    # slow but accurate: late and often idle, but aims well and leads its targets
+    "sluggish": Skill(reaction_delay=5, aim_noise=0.05, action_noise=0.0, idle_prob=0.35, lead=True),
+    # quick but careless: no delay and never idle, but aims badly and often presses a random key
+    "erratic": Skill(reaction_delay=0, aim_noise=0.3, action_noise=0.3, idle_prob=0.0, lead=False),
 }
-LEVELS = ("novice", "expert", "random")
+#: the skill levels every scripted game has (``random`` included)
+LEVELS = ("novice", "expert", "sluggish", "erratic", "random")
 
 
 def get_skill(level: str | Skill, table: dict[str, Skill] | None = None) -> Skill:
