@@ -1,0 +1,44 @@
+"""The behaviour probes of the study count what they say, on episodes whose answer is known."""
+
+import gymnasium as gym
+import numpy as np
+
+import wrappers  # noqa: F401  (registers the ids)
+from sb3_rlhg.study.diagnostics.behaviour import OVERCOOKED_STAY, KAZProbe, OvercookedProbe, _merge
+from wrappers.partners import KAZArcherPartner
+
+
+def _play(env_id: str, probe, policy, steps: int, **kwargs) -> dict:
+    env = gym.make(env_id, **kwargs)
+    obs, _ = env.reset(seed=3)
+    for _ in range(steps):
+        action = policy(obs)
+        probe.before(env, action)
+        obs, reward, terminated, truncated, info = env.step(action)
+        done = terminated or truncated
+        if done:
+            obs, _ = env.reset()
+        probe.after(env, float(reward), info, done)
+    env.close()
+    return probe.summary()
+
+
+def test_an_ai_that_stays_put_leaves_every_onion_and_soup_to_the_human():
+    stats = _play("rlhg/Overcooked-cramped_room-v0", OvercookedProbe(), lambda obs: OVERCOOKED_STAY, 800, partner="h_proxy")
+    assert stats["ai_idle_share"] == 1.0
+    assert stats["human_share_of_onions"] == 1.0  # H_proxy pots onions on cramped_room; the AI never moves
+    assert 0.0 <= stats["adjacent_share"] < 1.0
+
+
+def test_kaz_probe_counts_the_ais_kills_and_splits_them_by_side():
+    idle = _play("rlhg/KAZ-v0", KAZProbe(), lambda obs: 5, 900, partner="novice")
+    assert idle["ai_kills_per_episode"] == 0.0 and np.isnan(idle["ai_kills_on_human_side_share"])
+    archer = KAZArcherPartner("expert")  # the scripted expert plays the AI's seat from its flattened observation
+    archer.reset(0)
+    probes = [KAZProbe(), KAZProbe()]
+    shooting = [_play("rlhg/KAZ-v0", probe, lambda obs: archer(obs.reshape(-1, 5), {}), 900) for probe in probes]
+    assert shooting[0]["ai_kills_per_episode"] > 5
+    assert 0.0 <= shooting[0]["ai_kills_on_human_side_share"] <= 1.0
+    # merging two env copies' probes: the kills add up
+    merged = _merge(probes)
+    assert merged["ai_kills_per_episode"] * 2 == probes[0].kills + probes[1].kills
