@@ -14,8 +14,8 @@ evaluation whose ``DONE.json`` / ``eval_<partner>.json`` exists is skipped; a ru
     .venv/bin/python scripts/study.py --games Overcooked-cramped_room Overcooked-coordination_ring --ablations-on ""
 
 Writes ``<out>/summary.json`` (IQM and 95 % stratified-bootstrap CIs over seeds, with rliable) and
-``<out>/results.md`` with the tables and plots; ``--publish`` also copies them to ``results/summary.json``
-and ``docs/results.md``.
+``<out>/results.md`` with the tables and plots; ``--publish`` also copies them to ``results/summary_study1.json``
+and ``docs/results_study1.md`` (study v2, ``scripts/study_frontiers.py``, writes ``results/summary.json``).
 """
 
 import argparse
@@ -55,7 +55,7 @@ def main() -> None:
     if args.publish:
         (ROOT / "results").mkdir(exist_ok=True)
         (ROOT / "docs").mkdir(exist_ok=True)
-        shutil.copy(args.out / "summary.json", ROOT / "results" / "summary.json")
-        shutil.copy(args.out / "results.md", ROOT / "docs" / "results.md")
+        shutil.copy(args.out / "summary.json", ROOT / "results" / "summary_study1.json")
+        shutil.copy(args.out / "results.md", ROOT / "docs" / "results_study1.md")
         for png in args.out.glob("*.png"):
             shutil.copy(png, ROOT / "docs" / png.name)

@@ -271,7 +271,7 @@ def write_report(out: pathlib.Path, summary: dict) -> None:
     """
     ``results.md``: per game the tables, the trade-off plot with CIs, seed-by-seed ratios with the targets,
     learning curves and ablation bars; the KAZ throughput table; then the hand-written discussion
-    (``docs/results_discussion.md``).
+    (``docs/results_study1_discussion.md``).
     """
     import matplotlib
 
@@ -348,7 +348,7 @@ def write_report(out: pathlib.Path, summary: dict) -> None:
         if curves:
             lines += [f"## {game}: learning curves", "", f"![{game} learning curves]({curves})", ""]
     lines += throughput_lines(ROOT / "results" / "throughput_KAZ.json")
-    discussion = ROOT / "docs" / "results_discussion.md"
+    discussion = ROOT / "docs" / "results_study1_discussion.md"
     if discussion.exists():
         lines += [discussion.read_text()]
     (out / "results.md").write_text("\n".join(lines) + "\n")

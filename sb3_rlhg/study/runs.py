@@ -135,7 +135,7 @@ def runs_for(game: str, seed: int, ablations: bool, diagnostics: bool = False) -
             Run(game, seed, "rlhg_beta1", "rlhg", {"beta": 1.0}, novice, True),
         ]
     if diagnostics:
-        # V_H warm-started from V_phi after Stage I (a diagnosis of the cold-start human critic, see docs/results.md)
+        # V_H warm-started from V_phi after Stage I (a diagnosis of the cold-start human critic, see docs/results_study1.md)
         runs.append(Run(game, seed, "rlhg_warm", "rlhg", {"warm_start_human_critic": True}, start_from_pretrained=True))
     return runs
 

@@ -14,6 +14,7 @@ import numpy as np
 from sb3_rlhg.files import atomic_open, write_json_atomic
 from sb3_rlhg.study import frontier
 from sb3_rlhg.study.runs import GAMES, ROOT, Run, eval_partners, evaluate, evaluate_zip, evaluates_by_argmax, train
+from sb3_rlhg.study.summary import iqm_with_ci
 
 #: the committed pi_0 of each headline game (``scripts/pretrain_pi0.py`` trains them to a plateau)
 PRETRAINED_DIR = ROOT / "zoo_configs" / "pretrained"
@@ -25,6 +26,8 @@ FRONTIER_GAMES = {
     # the aligned control: the human's goal is the team's survival (run with --alphas 2 --methods hre rlhg_gain)
     "KAZ": {"episodes": 100, "heldout_episodes": 100, "steps": 150_000},
 }
+#: the first study's summary (scripts/study.py --publish); results/summary.json keeps its games study v2 did not run
+FIRST_STUDY_SUMMARY = ROOT / "results" / "summary_study1.json"
 #: seed of the evaluation episodes: the same for every agent, and no training run uses it
 EVAL_SEED = 90_000
 
@@ -128,20 +131,32 @@ def _partner_summary(
     points = {}
     for name, per_seed in {**episodes, "pi_0": [_episodes(json.loads(pi0_path.read_text()))]}.items():
         replicates = frontier.hierarchical_bootstrap(per_seed, reps, rng)
+        task_per_seed = np.array([eps[:, 0].mean() for eps in per_seed])
+        human_per_seed = np.array([eps[:, 1].mean() for eps in per_seed])
+        (task_iqm, task_iqm_ci), (human_iqm, human_iqm_ci) = iqm_with_ci(task_per_seed), iqm_with_ci(human_per_seed)
         points[name] = {
-            "task": float(np.mean([eps[:, 0].mean() for eps in per_seed])),
-            "human": float(np.mean([eps[:, 1].mean() for eps in per_seed])),
+            "task": float(task_per_seed.mean()),
+            "human": float(human_per_seed.mean()),
             "task_ci": np.percentile(replicates[:, 0], [2.5, 97.5]).tolist(),
             "human_ci": np.percentile(replicates[:, 1], [2.5, 97.5]).tolist(),
             "seeds": found_seeds.get(name, []),
             "episodes_per_seed": int(len(per_seed[0])),
+            # rliable's IQM over the seeds' means and its stratified-bootstrap CI, as results/summary.json reports
+            "task_per_seed": task_per_seed.tolist(),
+            "human_per_seed": human_per_seed.tolist(),
+            "task_iqm": task_iqm,
+            "task_iqm_ci": task_iqm_ci,
+            "human_iqm": human_iqm,
+            "human_iqm_ci": human_iqm_ci,
         }
     section: dict = {"points": points, "matched_retention": {}, "improvement_over_hre": {}}
     for method in frontier.METHODS:
-        try:
-            section["matched_retention"][method] = frontier.matched_retention_ratio(episodes, method, alphas, reps=reps)
-        except KeyError as error:  # a point not run yet
-            section["matched_retention"][method] = {"missing": str(error)}
+        run = tuple(alpha for alpha in alphas if frontier.point_name(method, alpha) in episodes)
+        if run and "ppo_continued" in episodes:  # the frontier through the alphas run (KAZ runs alpha 2 only)
+            section["matched_retention"][method] = frontier.matched_retention_ratio(episodes, method, run, reps=reps)
+            section["matched_retention"][method]["alphas"] = list(run)
+        else:
+            section["matched_retention"][method] = {"missing": f"no {method} run (or no PPO continued)"}
     for method in ("rlhg_gain", "rlhg_positive_gain"):
         for alpha in alphas:
             ours, hre = frontier.point_name(method, alpha), frontier.point_name("hre", alpha)
@@ -168,6 +183,72 @@ def _plot(out: pathlib.Path, game: str, partner: str, points: dict, alphas: tupl
     extra = {"pi_0": ((pi0["task"], pi0["human"]), (pi0["task_ci"], pi0["human_ci"]))}
     title = f"{game} with {partner}: each point labelled by its alpha (0 = PPO continued)"
     frontier.plot_frontiers(lines, cis, str(out / f"frontier_{game}_{partner}.png"), title, extra, labels)
+
+
+#: results/summary.json's keys at alpha 2 (the first study's agents) -> the frontier point they are in study v2
+ALPHA2_AGENTS = {"ppo_pretrained": "pi_0", "ppo_continued": "ppo_continued", "hre": "hre_alpha2", "rlhg": "rlhg_gain_alpha2"}
+#: results/summary.json's names of the methods -> the frontiers'
+SUMMARY_METHODS = {"hre": "hre", "rlhg": "rlhg_gain", "rlhg_positive_gain": "rlhg_positive_gain"}
+
+
+def _agent_entry(point: dict) -> dict:
+    return {
+        "seeds": point["seeds"],
+        "task_return_iqm": point["task_iqm"],
+        "task_return_ci": point["task_iqm_ci"],
+        "human_return_iqm": point["human_iqm"],
+        "human_return_ci": point["human_iqm_ci"],
+        "task_per_seed": point["task_per_seed"],
+        "human_per_seed": point["human_per_seed"],
+    }
+
+
+def results_summary(frontiers: dict, first_study: dict | None = None) -> dict:
+    """
+    ``results/summary.json`` from the frontiers' summary: per game the first study's keys at alpha 2
+    (:data:`ALPHA2_AGENTS`, with the headline partner; every partner under ``eval_partners``), and
+    ``frontier.<method>`` (``{alpha, task_return_iqm, task_return_ci, human_return_iqm, human_return_ci}`` per alpha,
+    0 = PPO continued first) and ``matched.<method>.{human_ratio, human_ratio_ci}``. The IQMs and their CIs are
+    rliable's over the seeds' means; the matched ratios are the frontiers' (hierarchical bootstrap). Games that study
+    v2 did not run keep the first study's entry (``first_study``), marked ``"study": 1``.
+    """
+    games: dict = {}
+    for game, sections in frontiers["games"].items():
+        headline = sections["headline"]
+        partners = {name: section for name, section in sections.items() if name != "headline"}
+        if headline not in partners:
+            continue
+        points = partners[headline]["points"]
+        entry: dict = {"study": 2, "headline_partner": headline}
+        entry.update({key: _agent_entry(points[name]) for key, name in ALPHA2_AGENTS.items() if name in points})
+        entry["seeds"] = sorted({seed for point in points.values() for seed in point["seeds"]})
+        entry["eval_partners"] = {
+            partner: {name: _agent_entry(point) for name, point in section["points"].items()}
+            for partner, section in partners.items()
+        }
+        entry["frontier"], entry["matched"] = {}, {}
+        for key, method in SUMMARY_METHODS.items():
+            line = []
+            for name, point in points.items():
+                alpha = 0.0 if name == "ppo_continued" else _alpha_of(name, method)
+                if alpha is not None:
+                    line.append(
+                        {"alpha": alpha, **{k: v for k, v in _agent_entry(point).items() if k.endswith(("_iqm", "_ci"))}}
+                    )
+            if len(line) > 1:
+                entry["frontier"][key] = sorted(line, key=lambda row: row["alpha"])
+            matched = partners[headline]["matched_retention"].get(method, {})
+            if "ratio" in matched:
+                entry["matched"][key] = {"human_ratio": matched["ratio"], "human_ratio_ci": matched["ci"]}
+        games[game] = entry
+    for game, entry in (first_study or {}).get("games", {}).items():
+        games.setdefault(game, {**entry, "study": 1})
+    return {"machine": frontiers["machine"], "games": games}
+
+
+def _alpha_of(name: str, method: str) -> float | None:
+    prefix = f"{method}_alpha"
+    return float(name[len(prefix) :]) if name.startswith(prefix) else None
 
 
 def format_markdown(summary: dict) -> str:
@@ -218,12 +299,14 @@ def main() -> None:
     alphas = tuple(args.alphas)
     if not args.summarize_only:
         run_all(args.games, args.seeds, args.out, args.scale, alphas, tuple(args.methods))
-    summarize(args.out, args.games, args.seeds, alphas)
+    summary = summarize(args.out, args.games, args.seeds, alphas)
     print(f"wrote {args.out / 'frontiers.json'} and {args.out / 'frontiers.md'}")
     if args.publish:
         import shutil
 
         shutil.copy(args.out / "frontiers.json", ROOT / "results" / "frontiers.json")
+        first_study = json.loads(FIRST_STUDY_SUMMARY.read_text()) if FIRST_STUDY_SUMMARY.exists() else None
+        write_json_atomic(ROOT / "results" / "summary.json", results_summary(summary, first_study))
         shutil.copy(args.out / "frontiers.md", ROOT / "docs" / "frontiers.md")
         for png in args.out.glob("frontier_*.png"):
             shutil.copy(png, ROOT / "docs" / png.name)

@@ -94,3 +94,31 @@ def test_every_agent_meets_the_held_out_partners_on_their_own_episode_count(tmp_
     for name in ("pi_0", "ppo_continued", "hre_alpha2"):
         assert {partner: n for agent, partner, n in calls if agent == name} == expected
     assert runs.eval_partners("Tag", heldout=False) == runs.GAMES["Tag"]["eval"]
+
+
+def test_results_summary_keeps_the_alpha2_keys_and_adds_frontiers_and_matched_ratios(tmp_path):
+    alphas = (1.0, 2.0)
+    for seed in (0, 1):
+        for run in tradeoff.frontier_runs("Tag", seed, alphas):
+            alpha = run.params.get("alpha", 0.0)
+            _write_eval(run.folder(tmp_path) / "eval_novice.json", np.full(10, 10.0 - 0.1 * alpha), np.full(10, 4.0 + alpha))
+    _write_eval(tmp_path / "Tag" / "pi_0" / "eval_novice.json", np.full(10, 9.0), np.full(10, 3.0))
+    frontiers = tradeoff.summarize(tmp_path, ["Tag"], [0, 1], alphas, reps=50)
+    first_study = {"games": {"Overcooked-coordination_ring": {"hre": {"human_return_iqm": 1.0}}, "Tag": {"old": 1}}}
+    games = tradeoff.results_summary(frontiers, first_study)["games"]
+    tag = games["Tag"]
+    assert tag["study"] == 2 and "old" not in tag and games["Overcooked-coordination_ring"]["study"] == 1
+    assert tag["rlhg"]["human_return_iqm"] == 6.0 and tag["ppo_pretrained"]["task_return_iqm"] == 9.0
+    assert tag["hre"]["seeds"] == [0, 1] and tag["eval_partners"]["novice"]["hre_alpha1"]["human_per_seed"] == [5.0, 5.0]
+    assert set(tag["frontier"]) == {"hre", "rlhg", "rlhg_positive_gain"}
+    assert [row["alpha"] for row in tag["frontier"]["rlhg"]] == [0.0, 1.0, 2.0]
+    assert set(tag["frontier"]["hre"][2]) == {
+        "alpha",
+        "task_return_iqm",
+        "task_return_ci",
+        "human_return_iqm",
+        "human_return_ci",
+    }
+    # task 9.8 at alpha 2 is above 95 % of 10: the best feasible point, human 6 over PPO continued's 4
+    assert tag["matched"]["rlhg_positive_gain"]["human_ratio"] == pytest.approx(1.5)
+    assert len(tag["matched"]["hre"]["human_ratio_ci"]) == 2

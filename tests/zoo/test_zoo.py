@@ -100,7 +100,7 @@ def test_configs_cover_every_game_with_valid_keys(algo: str) -> None:
 @pytest.mark.parametrize("config", ["rlhg.yml", "hre.yml", "study/rlhg.yml", "study/hre.yml"])
 def test_agent_only_fillers_are_players_of_the_partners_kind(config: str) -> None:
     """The spec's filler must play the human's seat: a scripted level or clone like the partner, sampling as it does
-    (the frozen pi_0 does not on KAZ: 190-step agent-only episodes against 625 with the novice, docs/results.md)."""
+    (the frozen pi_0 does not on KAZ: 190-step agent-only episodes against 625 with the novice, docs/results_study1.md)."""
     for env_id, entry in yaml.safe_load((CONFIGS / config).read_text()).items():
         env_kwargs = entry["env_kwargs"]
         if entry["beta"] < 1:
