@@ -11,6 +11,8 @@ evaluation whose ``DONE.json`` / ``eval_<partner>.json`` exists is skipped; a ru
     .venv/bin/python scripts/study.py                          # KAZ and Tag, 5 seeds, ablations on Tag
     .venv/bin/python scripts/study.py --games Tag --seeds 0 1 --scale 0.1
     .venv/bin/python scripts/study.py --summarize-only         # tables and plots from what has run
+    .venv/bin/python scripts/study.py --list                   # one resumable command per run (any scheduler)
+    .venv/bin/python scripts/study.py --backend ray --ray-address auto   # the same runs on a Ray cluster
     .venv/bin/python scripts/study.py --games Overcooked-cramped_room Overcooked-coordination_ring --ablations-on ""
 
 Writes ``<out>/summary.json`` (IQM and 95 % stratified-bootstrap CIs over seeds, with rliable) and
@@ -22,7 +24,8 @@ import argparse
 import pathlib
 import shutil
 
-from sb3_rlhg.study.runs import GAMES, ROOT, ensure_clones, evaluate, has_ablations, runs_for, train
+from sb3_rlhg.study import jobs
+from sb3_rlhg.study.runs import GAMES, ROOT, ensure_clones
 from sb3_rlhg.study.summary import summarize
 
 
@@ -39,17 +42,22 @@ def main() -> None:
     parser.add_argument("--out", type=pathlib.Path, default=ROOT / "runs" / "study")
     parser.add_argument("--summarize-only", action="store_true")
     parser.add_argument("--publish", action="store_true", help="copy the summary to results/ and docs/")
+    jobs.add_arguments(parser)
     args = parser.parse_args()
-
-    if not args.summarize_only:
-        for game in args.games:
-            ensure_clones(game)
-            for seed in args.seeds:
-                ablations = has_ablations(game, seed, args.ablations_on, args.ablation_seeds)
-                for run in runs_for(game, seed, ablations=ablations, diagnostics=game == args.ablations_on):
-                    train(run, args.out, args.scale)
-                    for partner in GAMES[game]["eval"]:
-                        evaluate(run, args.out, partner, args.eval_episodes)
+    for game in args.games:
+        ensure_clones(game)
+    ablations_on = args.ablations_on or None
+    phases = jobs.first_study_jobs(
+        args.games, args.seeds, args.out, args.scale, args.eval_episodes, ablations_on, args.ablation_seeds
+    )
+    if args.list:
+        jobs.print_commands(phases)
+        return
+    if not args.summarize_only and args.backend == "ray":
+        jobs.run_with_ray(phases, args.ray_address)
+    elif not args.summarize_only:
+        for job in (job for phase in phases for job in phase):
+            jobs.run_job(job)
     summarize(args.out, args.games, args.seeds, args.ablations_on or None, args.ablation_seeds)
     print(f"wrote {args.out / 'summary.json'} and {args.out / 'results.md'}")
     if args.publish:

@@ -13,7 +13,7 @@ import numpy as np
 
 from sb3_rlhg.files import atomic_open, write_json_atomic
 from sb3_rlhg.study import frontier
-from sb3_rlhg.study.runs import GAMES, ROOT, Run, eval_partners, evaluate, evaluate_zip, evaluates_by_argmax, train
+from sb3_rlhg.study.runs import GAMES, ROOT, Run, eval_partners
 from sb3_rlhg.study.summary import iqm_with_ci
 
 #: the committed pi_0 of each headline game (``scripts/pretrain_pi0.py`` trains them to a plateau)
@@ -54,6 +54,21 @@ def _headline(game: str) -> str:
     return GAMES[game]["headline"]
 
 
+def find_frontier_run(game: str, seed: int, name: str) -> Run:
+    """The frontier run ``name`` (``ppo_continued`` or ``<method>_alpha<alpha>``) of ``game`` and ``seed``."""
+    for method in frontier.METHODS:
+        prefix = f"{method}_alpha"
+        if name.startswith(prefix):
+            alpha = float(name[len(prefix) :])
+            (run,) = [run for run in frontier_runs(game, seed, (alpha,), (method,)) if run.name == name]
+            return run
+    if name == "ppo_continued":
+        return frontier_runs(game, seed, (), ())[0]
+    raise ValueError(
+        f"no frontier run {name!r}: expected ppo_continued or <method>_alpha<alpha>, methods {list(frontier.METHODS)}"
+    )
+
+
 def run_all(
     games: list[str],
     seeds: list[int],
@@ -62,28 +77,25 @@ def run_all(
     alphas: tuple[float, ...],
     methods: tuple[str, ...] = tuple(frontier.METHODS),
 ) -> None:
-    """Train and evaluate every run (resumable: finished runs and evaluations are skipped)."""
+    """Train and evaluate every run here, one after the other (resumable: finished runs and evaluations are skipped)."""
+    from sb3_rlhg.study import jobs
+
     for game in games:
         zip_path = pretrained_zip(game)
         if not zip_path.is_file():
             raise FileNotFoundError(f"{zip_path} is missing: train it with scripts/pretrain_pi0.py --game {game}")
-        episodes = _episodes_per_partner(game)
-        for partner, count in episodes.items():  # the headline partner and the partners never trained with
-            path = _pi0_eval(out, game, partner)
-            evaluate_zip(zip_path, "ppo", game, partner, count, evaluates_by_argmax(game), EVAL_SEED, path)
-        for seed in seeds:
-            for run in frontier_runs(game, seed, alphas, methods):
-                train(run, out, scale)
-                for partner, count in episodes.items():
-                    evaluate(run, out, partner, count, eval_seed=EVAL_SEED)
+    for job in jobs.frontier_jobs(games, seeds, out, scale, alphas, methods)[0]:
+        jobs.run_job(job)
 
 
-def _episodes_per_partner(game: str) -> dict[str, int]:
+def episodes_per_partner(game: str) -> dict[str, int]:
+    """The evaluation episodes of every agent of ``game``, per partner (the study's, then the held-out family)."""
     counts = dict.fromkeys(GAMES[game]["eval"], FRONTIER_GAMES[game]["episodes"])
     return {**counts, **dict.fromkeys(GAMES[game].get("heldout", {}), FRONTIER_GAMES[game]["heldout_episodes"])}
 
 
-def _pi0_eval(out: pathlib.Path, game: str, partner: str | None = None) -> pathlib.Path:
+def pi0_eval_path(out: pathlib.Path, game: str, partner: str | None = None) -> pathlib.Path:
+    """Where the committed pi_0's evaluation with ``partner`` (default: the headline partner) is written."""
     path = out / game / "pi_0" / f"eval_{partner or _headline(game)}.json"
     path.parent.mkdir(parents=True, exist_ok=True)
     return path
@@ -124,7 +136,7 @@ def _partner_summary(
             if path.exists():
                 episodes.setdefault(run.name, []).append(_episodes(json.loads(path.read_text())))
                 found_seeds.setdefault(run.name, []).append(seed)
-    pi0_path = _pi0_eval(out, game, partner)
+    pi0_path = pi0_eval_path(out, game, partner)
     if not episodes or not pi0_path.exists():
         return None
     rng = np.random.default_rng(0)
@@ -286,6 +298,8 @@ def main() -> None:
     """``scripts/study_frontiers.py``: train, evaluate and summarise the frontiers."""
     import argparse
 
+    from sb3_rlhg.study import jobs
+
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--games", nargs="+", choices=sorted(FRONTIER_GAMES), default=sorted(FRONTIER_GAMES))
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
@@ -295,9 +309,16 @@ def main() -> None:
     parser.add_argument("--out", type=pathlib.Path, default=ROOT / "runs" / "frontiers")
     parser.add_argument("--summarize-only", action="store_true")
     parser.add_argument("--publish", action="store_true", help="copy the summary to results/ and docs/ (frontiers.*)")
+    jobs.add_arguments(parser)
     args = parser.parse_args()
     alphas = tuple(args.alphas)
-    if not args.summarize_only:
+    phases = jobs.frontier_jobs(args.games, args.seeds, args.out, args.scale, alphas, tuple(args.methods))
+    if args.list:
+        jobs.print_commands(phases)
+        return
+    if not args.summarize_only and args.backend == "ray":
+        jobs.run_with_ray(phases, args.ray_address)
+    elif not args.summarize_only:
         run_all(args.games, args.seeds, args.out, args.scale, alphas, tuple(args.methods))
     summary = summarize(args.out, args.games, args.seeds, alphas)
     print(f"wrote {args.out / 'frontiers.json'} and {args.out / 'frontiers.md'}")

@@ -84,10 +84,12 @@ def test_summary_of_known_evaluations(tmp_path):
 
 
 def test_every_agent_meets_the_held_out_partners_on_their_own_episode_count(tmp_path, monkeypatch):
+    from sb3_rlhg.study import jobs
+
     calls = []
-    monkeypatch.setattr(tradeoff, "train", lambda run, out, scale: None)
-    monkeypatch.setattr(tradeoff, "evaluate", lambda run, out, partner, n, eval_seed: calls.append((run.name, partner, n)))
-    monkeypatch.setattr(tradeoff, "evaluate_zip", lambda *args: calls.append(("pi_0", args[3], args[4])))
+    monkeypatch.setattr(jobs, "train", lambda run, out, scale: None)
+    monkeypatch.setattr(jobs, "evaluate", lambda run, out, partner, n, eval_seed: calls.append((run.name, partner, n)))
+    monkeypatch.setattr(jobs, "evaluate_zip", lambda *args: calls.append(("pi_0", args[3], args[4])))
     tradeoff.run_all(["Tag"], [0], tmp_path, 1.0, (2.0,), ("hre",))
     expected = {"novice": 200, "expert": 200, "sluggish": 100, "erratic": 100}
     assert set(runs.GAMES["Tag"]["heldout"]) == {"sluggish", "erratic"}
