@@ -21,10 +21,10 @@ PRETRAINED_DIR = ROOT / "zoo_configs" / "pretrained"
 #: the games of the frontiers: evaluation episodes per agent with each of the study's partners and with each of the
 #: held-out family (runs.GAMES' "heldout"), and every continuation's steps (Stage I comes on top, at the study's length)
 FRONTIER_GAMES = {
-    "Tag": {"episodes": 200, "heldout_episodes": 100, "steps": 60_000},
-    "Overcooked-cramped_room": {"episodes": 100, "heldout_episodes": 100, "steps": 60_000},
+    "Tag": {"episodes": 200, "heldout_episodes": 50, "steps": 60_000},
+    "Overcooked-cramped_room": {"episodes": 100, "heldout_episodes": 50, "steps": 60_000},
     # the aligned control: the human's goal is the team's survival (run with --alphas 2 --methods hre rlhg_gain)
-    "KAZ": {"episodes": 100, "heldout_episodes": 100, "steps": 150_000},
+    "KAZ": {"episodes": 100, "heldout_episodes": 50, "steps": 150_000},
 }
 #: the first study's summary (scripts/study.py --publish); results/summary.json keeps its games study v2 did not run
 FIRST_STUDY_SUMMARY = ROOT / "results" / "summary_study1.json"
