@@ -290,7 +290,7 @@ def write_report(out: pathlib.Path, summary: dict) -> None:
         "**The hand-written discussion at the end of this page says what worked, what did not, and why.**",
         "",
         "**Study v2, the trade-off frontiers from a converged pi_0 (`scripts/study_frontiers.py`), is in "
-        "[`frontiers.md`](frontiers.md), with its discussion at the end.**",
+        "[`results.md`](results.md), with its discussion at the end.**",
         "",
     ]
     for game, game_summary in summary["games"].items():

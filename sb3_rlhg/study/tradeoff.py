@@ -105,10 +105,18 @@ def _episodes(record: dict) -> np.ndarray:
     return np.column_stack([record["task"], record["human"]])
 
 
-def summarize(out: pathlib.Path, games: list[str], seeds: list[int], alphas: tuple[float, ...], reps: int = 2000) -> dict:
+def summarize(
+    out: pathlib.Path,
+    games: list[str],
+    seeds: list[int],
+    alphas: tuple[float, ...],
+    reps: int = 2000,
+    behaviour_dir: pathlib.Path = ROOT / "results",
+) -> dict:
     """Per game and evaluation partner: the frontier points with hierarchical-bootstrap CIs, the matched-retention
     ratios, the probabilities of improvement over HRE and a frontier plot; written to ``<out>/frontiers.json`` and
-    ``frontiers.md``. ``summary["games"][game]["headline"]`` names the headline partner."""
+    ``results.md`` (with the behaviour tables of ``results/behaviour_<game>.json`` and the discussion
+    ``docs/results_discussion.md``). ``summary["games"][game]["headline"]`` names the headline partner."""
     summary: dict = {"machine": f"{platform.machine()}, Python {platform.python_version()}, 2 cores, CPU", "games": {}}
     for game in games:
         sections = {"headline": _headline(game)}
@@ -119,9 +127,11 @@ def summarize(out: pathlib.Path, games: list[str], seeds: list[int], alphas: tup
         if len(sections) > 1:
             summary["games"][game] = sections
     write_json_atomic(out / "frontiers.json", summary)
-    discussion = ROOT / "docs" / "frontiers_discussion.md"  # written by hand, appended to the generated tables
-    with atomic_open(out / "frontiers.md", "w") as file:
-        file.write(format_markdown(summary) + ("\n" + discussion.read_text() if discussion.exists() else ""))
+    discussion = ROOT / "docs" / "results_discussion.md"  # written by hand, appended to the generated tables
+    behaviour = [behaviour_dir / f"behaviour_{game}.json" for game in summary["games"]]
+    text = format_markdown(summary) + format_behaviour([json.loads(p.read_text()) for p in behaviour if p.exists()])
+    with atomic_open(out / "results.md", "w") as file:
+        file.write(text + ("\n" + discussion.read_text() if discussion.exists() else ""))
     return summary
 
 
@@ -294,6 +304,25 @@ def format_markdown(summary: dict) -> str:
     return "\n".join(lines)
 
 
+def format_behaviour(records: list[dict]) -> str:
+    """The behaviour tables (``scripts/diagnose_behaviour.py``'s JSON files): per game, every agent's statistics."""
+    lines = []
+    for record in records:
+        agents = record["agents"]
+        keys = [key for key in next(iter(agents.values())) if key != "seeds"]
+        lines += [f"## How the agents play: {record['game']} with {record.get('partner', 'the novice')}", ""]
+        lines += [
+            f"`scripts/diagnose_behaviour.py --game {record['game']}`, {record['steps_per_env']} steps in each of 4 envs",
+            "",
+        ]
+        lines += ["| agent | seeds | " + " | ".join(keys) + " |", "|---|---|" + "---|" * len(keys)]
+        for name, row in agents.items():
+            values = " | ".join(f"{row[key]:.3f}" for key in keys)
+            lines.append(f"| {name} | {row.get('seeds', 1)} | {values} |")
+        lines.append("")
+    return "\n".join(lines)
+
+
 def main() -> None:
     """``scripts/study_frontiers.py``: train, evaluate and summarise the frontiers."""
     import argparse
@@ -321,14 +350,14 @@ def main() -> None:
     elif not args.summarize_only:
         run_all(args.games, args.seeds, args.out, args.scale, alphas, tuple(args.methods))
     summary = summarize(args.out, args.games, args.seeds, alphas)
-    print(f"wrote {args.out / 'frontiers.json'} and {args.out / 'frontiers.md'}")
+    print(f"wrote {args.out / 'frontiers.json'} and {args.out / 'results.md'}")
     if args.publish:
         import shutil
 
         shutil.copy(args.out / "frontiers.json", ROOT / "results" / "frontiers.json")
         first_study = json.loads(FIRST_STUDY_SUMMARY.read_text()) if FIRST_STUDY_SUMMARY.exists() else None
         write_json_atomic(ROOT / "results" / "summary.json", results_summary(summary, first_study))
-        shutil.copy(args.out / "frontiers.md", ROOT / "docs" / "frontiers.md")
+        shutil.copy(args.out / "results.md", ROOT / "docs" / "results.md")
         for png in args.out.glob("frontier_*.png"):
             shutil.copy(png, ROOT / "docs" / png.name)
-        print("published to results/frontiers.json, docs/frontiers.md and docs/frontier_*.png")
+        print("published to results/frontiers.json, results/summary.json, docs/results.md and docs/frontier_*.png")

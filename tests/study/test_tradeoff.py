@@ -48,6 +48,13 @@ def test_a_continued_pretraining_run_extends_the_curve(tmp_path):
     assert returns[:, 0].tolist() == [1.0, 2.0, 3.0, 4.0, 5.0]
 
 
+def _write_behaviour(folder):
+    agents = {"pi_0": {"distance_to_human": 0.6, "within_reach_together": 0.2}}
+    agents["hre_alpha2"] = {"distance_to_human": 0.5, "within_reach_together": 0.25, "seeds": 5}
+    record = {"game": "Tag", "partner": "novice", "steps_per_env": 10, "agents": agents}
+    (folder / "behaviour_Tag.json").write_text(json.dumps(record))
+
+
 def _write_eval(path, task, human):
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps({"task": list(task), "human": list(human)}))
@@ -64,7 +71,7 @@ def test_summary_of_known_evaluations(tmp_path):
             task = 10.0 - 0.2 * alpha + rng.normal(0, 0.1, 20)
             _write_eval(run.folder(tmp_path) / "eval_novice.json", task, 4.0 + alpha + bonus + rng.normal(0, 0.1, 20))
     _write_eval(tmp_path / "Tag" / "pi_0" / "eval_novice.json", np.full(20, 9.0), np.full(20, 3.0))
-    games = tradeoff.summarize(tmp_path, ["Tag"], [0, 1], alphas, reps=200)["games"]
+    games = tradeoff.summarize(tmp_path, ["Tag"], [0, 1], alphas, reps=200, behaviour_dir=tmp_path)["games"]
     assert set(games["Tag"]) == {"headline", "novice"}  # no evaluation with the expert here
     summary = games["Tag"]["novice"]
     # 95 % of task 10 is 9.5 = alpha 2.5: beyond the last point, so the best feasible point is alpha 2 (human 6)
@@ -79,7 +86,10 @@ def test_summary_of_known_evaluations(tmp_path):
     }
     assert summary["improvement_over_hre"]["rlhg_gain_alpha2"]["probability"] == 1.0
     assert (tmp_path / "frontier_Tag_novice.png").stat().st_size > 10_000
-    text = (tmp_path / "frontiers.md").read_text()
+    _write_behaviour(tmp_path)
+    tradeoff.summarize(tmp_path, ["Tag"], [0, 1], alphas, reps=20, behaviour_dir=tmp_path)
+    text = (tmp_path / "results.md").read_text()
+    assert "## How the agents play: Tag with novice" in text and "| hre_alpha2 | 5 | 0.500 | 0.250 |" in text
     assert "| rlhg_gain |" in text and "P(improvement)" in text
 
 
@@ -105,7 +115,7 @@ def test_results_summary_keeps_the_alpha2_keys_and_adds_frontiers_and_matched_ra
             alpha = run.params.get("alpha", 0.0)
             _write_eval(run.folder(tmp_path) / "eval_novice.json", np.full(10, 10.0 - 0.1 * alpha), np.full(10, 4.0 + alpha))
     _write_eval(tmp_path / "Tag" / "pi_0" / "eval_novice.json", np.full(10, 9.0), np.full(10, 3.0))
-    frontiers = tradeoff.summarize(tmp_path, ["Tag"], [0, 1], alphas, reps=50)
+    frontiers = tradeoff.summarize(tmp_path, ["Tag"], [0, 1], alphas, reps=50, behaviour_dir=tmp_path)
     first_study = {"games": {"Overcooked-coordination_ring": {"hre": {"human_return_iqm": 1.0}}, "Tag": {"old": 1}}}
     games = tradeoff.results_summary(frontiers, first_study)["games"]
     tag = games["Tag"]
