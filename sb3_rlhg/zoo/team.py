@@ -82,7 +82,8 @@ def resolve_partners(env_kwargs: dict[str, Any], pretrained_agent: str | None = 
     """
     Env kwargs with ``partner``/``filler`` given as a ``.zip`` path (or ``filler: pretrained``) loaded as
     :class:`wrappers.PolicyPartner`; YAML can only hold strings, the env wants partner objects.
-    ``partner_deterministic`` / ``filler_deterministic`` (default true) choose whether they sample.
+    ``partner_deterministic`` / ``filler_deterministic`` (default true) choose whether they sample; given with a
+    named partner (``novice``, ``bc``), they raise, since such a partner plays as it is defined.
 
     :param env_kwargs: the env kwargs from YAML or the command line
     :param pretrained_agent: the zip that ``"pretrained"`` stands for
@@ -91,8 +92,15 @@ def resolve_partners(env_kwargs: dict[str, Any], pretrained_agent: str | None = 
     resolved = dict(env_kwargs)
     for key in ("partner", "filler"):
         # ``partner_deterministic: false``: a zip partner samples its actions (as behaviour-cloned humans should)
-        deterministic = bool(resolved.pop(f"{key}_deterministic", True))
+        given = resolved.pop(f"{key}_deterministic", None)
+        deterministic = True if given is None else bool(given)
         value = resolved.get(key)
+        if given is not None and isinstance(value, str) and value != "pretrained" and not value.endswith(".zip"):
+            raise ValueError(
+                f"env_kwargs {key}_deterministic={given!r} applies to zip partners only, but {key}={value!r} is a named "
+                "partner, which plays as it is defined (scripted levels act on their rules, Overcooked's clones sample): "
+                f"remove {key}_deterministic, or pass the clone's zip as {key}"
+            )
         if value == "pretrained":
             if pretrained_agent is None:
                 raise ValueError(f"env_kwargs {key}: pretrained needs the YAML key pretrained_agent (a PPO zip)")

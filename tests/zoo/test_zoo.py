@@ -374,6 +374,8 @@ def test_zip_partners_sample_when_asked(tmp_path):
     default = resolve_partners({"partner": str(path)})
     assert "partner_deterministic" not in sampled and sampled["max_cycles"] == 50  # consumed, the rest kept
     assert sampled["partner"].deterministic is False and default["partner"].deterministic is True
+    with pytest.raises(ValueError, match=r"filler_deterministic=True applies to zip partners only, but filler='bc'"):
+        resolve_partners({"partner": str(path), "filler": "bc", "filler_deterministic": True})
 
 
 def test_init_policy_from_copies_the_actor_and_leaves_the_critic(tmp_path):

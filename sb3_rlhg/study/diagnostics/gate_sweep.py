@@ -62,7 +62,10 @@ def sweep(game: str, agent_zip: pathlib.Path, quantiles: tuple[float, ...], epis
         th.manual_seed(seed)
         returns = evaluate_human_gain(model, env, episodes, deterministic=study.evaluates_by_argmax(game))
         env.close()
-        rows.append({"threshold": float(threshold), "task": float(returns.task.mean()), "human": float(returns.human.mean())})
+        # strict JSON has no infinities: the two ends of the sweep are named instead
+        named = {-np.inf: "always on", np.inf: "always off"}.get(threshold)
+        row = {"threshold": None if named else float(threshold), "gate": named or "by threshold"}
+        rows.append({**row, "task": float(returns.task.mean()), "human": float(returns.human.mean())})
     return rows
 
 
