@@ -20,6 +20,7 @@ import shlex
 import sys
 from dataclasses import dataclass
 
+from sb3_rlhg.study import tradeoff
 from sb3_rlhg.study.runs import GAMES, evaluate, evaluate_zip, evaluates_by_argmax, find_run, has_ablations, runs_for, train
 
 #: the studies: 1 (scripts/study.py) and 2 (the frontiers, scripts/study_frontiers.py)
@@ -71,13 +72,13 @@ def frontier_jobs(
     games: list[str], seeds: list[int], out: pathlib.Path, scale: float, alphas: tuple[float, ...], methods: tuple[str, ...]
 ) -> list[list[Job]]:
     """Study v2's jobs, one phase: per game the pi_0 evaluation, then every frontier run of every seed."""
-    from sb3_rlhg.study.tradeoff import frontier_runs
-
     jobs = []
     for game in games:
         jobs.append(Job(2, game, 0, PI0, out, scale))
         jobs += [
-            Job(2, game, seed, run.name, out, scale) for seed in seeds for run in frontier_runs(game, seed, alphas, methods)
+            Job(2, game, seed, run.name, out, scale)
+            for seed in seeds
+            for run in tradeoff.frontier_runs(game, seed, alphas, methods)
         ]
     return [jobs]
 
@@ -90,8 +91,6 @@ def run_job(job: Job) -> None:
         for partner in GAMES[job.game]["eval"]:
             evaluate(run, job.out, partner, job.eval_episodes)
         return
-    from sb3_rlhg.study import tradeoff
-
     episodes = tradeoff.episodes_per_partner(job.game)
     if job.run == PI0:
         zip_path = tradeoff.pretrained_zip(job.game)

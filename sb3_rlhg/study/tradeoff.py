@@ -18,13 +18,15 @@ from sb3_rlhg.study.summary import iqm_with_ci
 
 #: the committed pi_0 of each headline game (``scripts/pretrain_pi0.py`` trains them to a plateau)
 PRETRAINED_DIR = ROOT / "zoo_configs" / "pretrained"
-#: the games of the frontiers: evaluation episodes per agent with each of the study's partners and with each of the
-#: held-out family (runs.GAMES' "heldout"), and every continuation's steps (Stage I comes on top, at the study's length)
+#: the games of the frontiers: evaluation episodes per agent with each of the study's partners, with each of the
+#: held-out family (runs.GAMES' "heldout") and with the partners named in "partner_episodes", and every continuation's
+#: steps (Stage I comes on top, at the study's length)
 FRONTIER_GAMES = {
     "Tag": {"episodes": 200, "heldout_episodes": 50, "steps": 60_000},
     "Overcooked-cramped_room": {"episodes": 100, "heldout_episodes": 50, "steps": 60_000},
-    # the aligned control: the human's goal is the team's survival (run with --alphas 2 --methods hre rlhg_gain)
-    "KAZ": {"episodes": 100, "heldout_episodes": 50, "steps": 150_000},
+    # the aligned control: the human's goal is the team's survival (run with --alphas 2 --methods hre rlhg_gain);
+    # its episodes are long (up to 900 steps), so the partners beside the headline novice get fewer
+    "KAZ": {"episodes": 100, "heldout_episodes": 25, "partner_episodes": {"expert": 50}, "steps": 150_000},
 }
 #: the first study's summary (scripts/study.py --publish); results/summary.json keeps its games study v2 did not run
 FIRST_STUDY_SUMMARY = ROOT / "results" / "summary_study1.json"
@@ -69,29 +71,12 @@ def find_frontier_run(game: str, seed: int, name: str) -> Run:
     )
 
 
-def run_all(
-    games: list[str],
-    seeds: list[int],
-    out: pathlib.Path,
-    scale: float,
-    alphas: tuple[float, ...],
-    methods: tuple[str, ...] = tuple(frontier.METHODS),
-) -> None:
-    """Train and evaluate every run here, one after the other (resumable: finished runs and evaluations are skipped)."""
-    from sb3_rlhg.study import jobs
-
-    for game in games:
-        zip_path = pretrained_zip(game)
-        if not zip_path.is_file():
-            raise FileNotFoundError(f"{zip_path} is missing: train it with scripts/pretrain_pi0.py --game {game}")
-    for job in jobs.frontier_jobs(games, seeds, out, scale, alphas, methods)[0]:
-        jobs.run_job(job)
-
-
 def episodes_per_partner(game: str) -> dict[str, int]:
     """The evaluation episodes of every agent of ``game``, per partner (the study's, then the held-out family)."""
-    counts = dict.fromkeys(GAMES[game]["eval"], FRONTIER_GAMES[game]["episodes"])
-    return {**counts, **dict.fromkeys(GAMES[game].get("heldout", {}), FRONTIER_GAMES[game]["heldout_episodes"])}
+    settings = FRONTIER_GAMES[game]
+    counts = dict.fromkeys(GAMES[game]["eval"], settings["episodes"])
+    counts.update(dict.fromkeys(GAMES[game].get("heldout", {}), settings["heldout_episodes"]))
+    return {**counts, **settings.get("partner_episodes", {})}
 
 
 def pi0_eval_path(out: pathlib.Path, game: str, partner: str | None = None) -> pathlib.Path:
@@ -321,43 +306,3 @@ def format_behaviour(records: list[dict]) -> str:
             lines.append(f"| {name} | {row.get('seeds', 1)} | {values} |")
         lines.append("")
     return "\n".join(lines)
-
-
-def main() -> None:
-    """``scripts/study_frontiers.py``: train, evaluate and summarise the frontiers."""
-    import argparse
-
-    from sb3_rlhg.study import jobs
-
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--games", nargs="+", choices=sorted(FRONTIER_GAMES), default=sorted(FRONTIER_GAMES))
-    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
-    parser.add_argument("--alphas", type=float, nargs="+", default=list(frontier.ALPHAS))
-    parser.add_argument("--methods", nargs="+", choices=sorted(frontier.METHODS), default=list(frontier.METHODS))
-    parser.add_argument("--scale", type=float, default=1.0, help="multiply every step budget (smoke runs)")
-    parser.add_argument("--out", type=pathlib.Path, default=ROOT / "runs" / "frontiers")
-    parser.add_argument("--summarize-only", action="store_true")
-    parser.add_argument("--publish", action="store_true", help="copy the summary to results/ and docs/ (frontiers.*)")
-    jobs.add_arguments(parser)
-    args = parser.parse_args()
-    alphas = tuple(args.alphas)
-    phases = jobs.frontier_jobs(args.games, args.seeds, args.out, args.scale, alphas, tuple(args.methods))
-    if args.list:
-        jobs.print_commands(phases)
-        return
-    if not args.summarize_only and args.backend == "ray":
-        jobs.run_with_ray(phases, args.ray_address)
-    elif not args.summarize_only:
-        run_all(args.games, args.seeds, args.out, args.scale, alphas, tuple(args.methods))
-    summary = summarize(args.out, args.games, args.seeds, alphas)
-    print(f"wrote {args.out / 'frontiers.json'} and {args.out / 'results.md'}")
-    if args.publish:
-        import shutil
-
-        shutil.copy(args.out / "frontiers.json", ROOT / "results" / "frontiers.json")
-        first_study = json.loads(FIRST_STUDY_SUMMARY.read_text()) if FIRST_STUDY_SUMMARY.exists() else None
-        write_json_atomic(ROOT / "results" / "summary.json", results_summary(summary, first_study))
-        shutil.copy(args.out / "results.md", ROOT / "docs" / "results.md")
-        for png in args.out.glob("frontier_*.png"):
-            shutil.copy(png, ROOT / "docs" / png.name)
-        print("published to results/frontiers.json, results/summary.json, docs/results.md and docs/frontier_*.png")

@@ -81,7 +81,7 @@ def test_every_layouts_clones_load_act_and_are_reported(layout):
 
 
 def test_bad_partner_names_and_settings_are_refused():
-    allowed = r"\['bc', 'h_proxy', 'expert', 'random'\]"
+    allowed = r"\['bc', 'h_proxy', 'h_proxy_noisy', 'expert', 'random'\]"
     with pytest.raises(ValueError, match=rf"no scripted 'novice' partner: expected one of {allowed}"):
         gym.make("rlhg/Overcooked-cramped_room-v0", partner="novice")
     with pytest.raises(ValueError, match=r"no scripted 'BC' partner"):

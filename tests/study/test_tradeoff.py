@@ -100,7 +100,9 @@ def test_every_agent_meets_the_held_out_partners_on_their_own_episode_count(tmp_
     monkeypatch.setattr(jobs, "train", lambda run, out, scale: None)
     monkeypatch.setattr(jobs, "evaluate", lambda run, out, partner, n, eval_seed: calls.append((run.name, partner, n)))
     monkeypatch.setattr(jobs, "evaluate_zip", lambda *args: calls.append(("pi_0", args[3], args[4])))
-    tradeoff.run_all(["Tag"], [0], tmp_path, 1.0, (2.0,), ("hre",))
+    from sb3_rlhg.study.frontier_cli import run_all
+
+    run_all(["Tag"], [0], tmp_path, 1.0, (2.0,), ("hre",))
     expected = {"novice": 200, "expert": 200, "sluggish": 50, "erratic": 50}
     assert set(runs.GAMES["Tag"]["heldout"]) == {"sluggish", "erratic"}
     for name in ("pi_0", "ppo_continued", "hre_alpha2"):
