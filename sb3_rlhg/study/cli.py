@@ -50,14 +50,8 @@ def main() -> None:
     phases = jobs.first_study_jobs(
         args.games, args.seeds, args.out, args.scale, args.eval_episodes, ablations_on, args.ablation_seeds
     )
-    if args.list:
-        jobs.print_commands(phases)
+    if not jobs.dispatch(phases, args):
         return
-    if not args.summarize_only and args.backend == "ray":
-        jobs.run_with_ray(phases, args.ray_address)
-    elif not args.summarize_only:
-        for job in (job for phase in phases for job in phase):
-            jobs.run_job(job)
     summarize(args.out, args.games, args.seeds, args.ablations_on or None, args.ablation_seeds)
     print(f"wrote {args.out / 'summary.json'} and {args.out / 'results.md'}")
     if args.publish:

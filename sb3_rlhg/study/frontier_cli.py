@@ -14,6 +14,14 @@ from sb3_rlhg.study.runs import ROOT
 from sb3_rlhg.study.tradeoff import FIRST_STUDY_SUMMARY, FRONTIER_GAMES, pretrained_zip, results_summary, summarize
 
 
+def check_pretrained(games: list[str]) -> None:
+    """Every game's committed pi_0 is there (every continuation starts from it)."""
+    for game in games:
+        zip_path = pretrained_zip(game)
+        if not zip_path.is_file():
+            raise FileNotFoundError(f"{zip_path} is missing: train it with scripts/pretrain_pi0.py --game {game}")
+
+
 def run_all(
     games: list[str],
     seeds: list[int],
@@ -23,10 +31,7 @@ def run_all(
     methods: tuple[str, ...] = tuple(frontier.METHODS),
 ) -> None:
     """Train and evaluate every run here, one after the other (resumable: finished runs and evaluations are skipped)."""
-    for game in games:
-        zip_path = pretrained_zip(game)
-        if not zip_path.is_file():
-            raise FileNotFoundError(f"{zip_path} is missing: train it with scripts/pretrain_pi0.py --game {game}")
+    check_pretrained(games)
     for job in jobs.frontier_jobs(games, seeds, out, scale, alphas, methods)[0]:
         jobs.run_job(job)
 
@@ -41,18 +46,15 @@ def main() -> None:
     parser.add_argument("--scale", type=float, default=1.0, help="multiply every step budget (smoke runs)")
     parser.add_argument("--out", type=pathlib.Path, default=ROOT / "runs" / "frontiers")
     parser.add_argument("--summarize-only", action="store_true")
-    parser.add_argument("--publish", action="store_true", help="copy the summary to results/ and docs/ (frontiers.*)")
+    parser.add_argument("--publish", action="store_true", help="copy the summary to results/ and docs/results.md")
     jobs.add_arguments(parser)
     args = parser.parse_args()
     alphas = tuple(args.alphas)
     phases = jobs.frontier_jobs(args.games, args.seeds, args.out, args.scale, alphas, tuple(args.methods))
-    if args.list:
-        jobs.print_commands(phases)
+    if not (args.list or args.summarize_only):
+        check_pretrained(args.games)
+    if not jobs.dispatch(phases, args):
         return
-    if not args.summarize_only and args.backend == "ray":
-        jobs.run_with_ray(phases, args.ray_address)
-    elif not args.summarize_only:
-        run_all(args.games, args.seeds, args.out, args.scale, alphas, tuple(args.methods))
     summary = summarize(args.out, args.games, args.seeds, alphas)
     print(f"wrote {args.out / 'frontiers.json'} and {args.out / 'results.md'}")
     if args.publish:

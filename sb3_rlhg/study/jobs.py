@@ -137,6 +137,22 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def dispatch(phases: list[list[Job]], args: argparse.Namespace) -> bool:
+    """Do with the study's jobs what the options of :func:`add_arguments` (and ``--summarize-only``) say: list them,
+    run them on Ray, or run them here one after the other. False when they were only listed."""
+    if args.list:
+        print_commands(phases)
+        return False
+    if args.summarize_only:
+        return True
+    if args.backend == "ray":
+        run_with_ray(phases, args.ray_address)
+    else:
+        for job in (job for phase in phases for job in phase):
+            run_job(job)
+    return True
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--study", type=int, choices=STUDIES, required=True)
