@@ -188,7 +188,7 @@ def _plot(out: pathlib.Path, game: str, partner: str, points: dict, alphas: tupl
         cis[method] = np.array([[points[n]["task_ci"], points[n]["human_ci"]] for n in names])
     pi0 = points["pi_0"]
     extra = {"pi_0": ((pi0["task"], pi0["human"]), (pi0["task_ci"], pi0["human_ci"]))}
-    title = f"{game} with {partner}: each point labelled by its alpha (0 = PPO continued)"
+    title = f"{game} with {partner}\neach point labelled by its alpha (0 = PPO continued)"
     frontier.plot_frontiers(lines, cis, str(out / f"frontier_{game}_{partner}.png"), title, extra, labels)
 
 
