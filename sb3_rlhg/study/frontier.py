@@ -28,6 +28,17 @@ def point_name(method: str, alpha: float) -> str:
     return "ppo_continued" if alpha == 0 else f"{method}_alpha{alpha:g}"
 
 
+def parse_point_name(name: str) -> tuple[str | None, float] | None:
+    """The inverse of :func:`point_name`: ``(method, alpha)``, ``(None, 0.0)`` for ``ppo_continued``, else None."""
+    if name == "ppo_continued":
+        return None, 0.0
+    for method in METHODS:
+        prefix = f"{method}_alpha"
+        if name.startswith(prefix):
+            return method, float(name[len(prefix) :])
+    return None
+
+
 def hierarchical_bootstrap(
     per_seed: Sequence[np.ndarray], reps: int = 2000, rng: np.random.Generator | None = None
 ) -> np.ndarray:

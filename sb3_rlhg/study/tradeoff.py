@@ -58,17 +58,12 @@ def _headline(game: str) -> str:
 
 def find_frontier_run(game: str, seed: int, name: str) -> Run:
     """The frontier run ``name`` (``ppo_continued`` or ``<method>_alpha<alpha>``) of ``game`` and ``seed``."""
-    for method in frontier.METHODS:
-        prefix = f"{method}_alpha"
-        if name.startswith(prefix):
-            alpha = float(name[len(prefix) :])
-            (run,) = [run for run in frontier_runs(game, seed, (alpha,), (method,)) if run.name == name]
-            return run
-    if name == "ppo_continued":
-        return frontier_runs(game, seed, (), ())[0]
-    raise ValueError(
-        f"no frontier run {name!r}: expected ppo_continued or <method>_alpha<alpha>, methods {list(frontier.METHODS)}"
-    )
+    parsed = frontier.parse_point_name(name)
+    if parsed is None:
+        methods = list(frontier.METHODS)
+        raise ValueError(f"no frontier run {name!r}: expected ppo_continued or <method>_alpha<alpha>, methods {methods}")
+    method, alpha = parsed
+    return frontier_runs(game, seed, (alpha,), (method,))[-1] if method else frontier_runs(game, seed, (), ())[0]
 
 
 def episodes_per_partner(game: str) -> dict[str, int]:
@@ -237,11 +232,10 @@ def results_summary(frontiers: dict, first_study: dict | None = None) -> dict:
         for key, method in SUMMARY_METHODS.items():
             line = []
             for name, point in points.items():
-                alpha = 0.0 if name == "ppo_continued" else _alpha_of(name, method)
-                if alpha is not None:
-                    line.append(
-                        {"alpha": alpha, **{k: v for k, v in _agent_entry(point).items() if k.endswith(("_iqm", "_ci"))}}
-                    )
+                parsed = frontier.parse_point_name(name)
+                if parsed is not None and parsed[0] in (None, method):
+                    ci_keys = {k: v for k, v in _agent_entry(point).items() if k.endswith(("_iqm", "_ci"))}
+                    line.append({"alpha": parsed[1], **ci_keys})
             if len(line) > 1:
                 entry["frontier"][key] = sorted(line, key=lambda row: row["alpha"])
             matched = partners[headline]["matched_retention"].get(method, {})
@@ -251,11 +245,6 @@ def results_summary(frontiers: dict, first_study: dict | None = None) -> dict:
     for game, entry in (first_study or {}).get("games", {}).items():
         games.setdefault(game, {**entry, "study": 1})
     return {"machine": frontiers["machine"], "games": games}
-
-
-def _alpha_of(name: str, method: str) -> float | None:
-    prefix = f"{method}_alpha"
-    return float(name[len(prefix) :]) if name.startswith(prefix) else None
 
 
 def format_markdown(summary: dict) -> str:
