@@ -302,6 +302,21 @@ def _find_embedded(env: Any) -> Any:
     raise TypeError(f"{env!r} has no embedded partner seat to record: expected a PartnerEmbeddedEnv or a SingleAIEnv")
 
 
+def seat_metadata(embedded: Any) -> dict[str, Any]:
+    """The metadata of a recording of the human's seat of ``embedded`` (a PartnerEmbeddedEnv), without ``sessions``."""
+    game, seat = embedded.game, embedded.human_seat
+    settings = {**getattr(game, "settings", {}), "max_cycles": game.max_cycles}
+    return {
+        "format": FORMAT_NAME,
+        "format_version": FORMAT_VERSION,
+        "game": game.name,
+        "seat": seat,
+        "game_settings": {k: v for k, v in settings.items() if isinstance(v, (bool, int, float, str))},
+        "num_goals": int(game.n_human_goals),
+        **describe_spaces(game.env.observation_space(seat), game.env.action_space(seat)),
+    }
+
+
 class DemoRecorder:
     """Records the human's seat of an embedded game, whoever plays it.
 
@@ -325,16 +340,7 @@ class DemoRecorder:
         self.observation_space = game.env.observation_space(self.seat)
         self.action_space = game.env.action_space(self.seat)
         self.include_filler = include_filler
-        settings = {**getattr(game, "settings", {}), "max_cycles": game.max_cycles}
-        self.metadata: dict[str, Any] = {
-            "format": FORMAT_NAME,
-            "format_version": FORMAT_VERSION,
-            "game": game.name,
-            "seat": self.seat,
-            "game_settings": {k: v for k, v in settings.items() if isinstance(v, (bool, int, float, str))},
-            "num_goals": int(game.n_human_goals),
-            **describe_spaces(self.observation_space, self.action_space),
-        }
+        self.metadata = seat_metadata(self.embedded)
         self.source = source if source is not None else repr(self.embedded.partner)
         self.created = datetime.now(timezone.utc).isoformat(timespec="seconds")
         self._rows: dict[str, list[Any]] = {key: [] for key in ARRAY_KEYS}

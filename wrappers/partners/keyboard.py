@@ -1,9 +1,11 @@
-"""A person at the keyboard as the partner in the human's seat (see ``scripts/play.py``).
+"""A person at the keyboard as the partner in the human's seat (``scripts/play.py``, ``scripts/play_web.py``).
 
-The partner does not poll pygame itself: the game loop passes it every pygame event
-(:meth:`KeyboardPartner.handle_event`), so keys can also come from events posted to pygame's queue
-(the headless tests do that). Each step the action is that of the most recently pressed key that
-is held, or was tapped since the last step (a press and release between two steps still counts).
+:class:`KeyPartner` keeps the key state by key name (``"up"``, ``"space"``, ...), so keys can come from
+anywhere: :class:`KeyboardPartner` feeds it pygame events (the game loop passes every event to
+:meth:`KeyboardPartner.handle_event`, so the headless tests can post events to pygame's queue), and
+the browser kit (:mod:`wrappers.play.web`) feeds it the page's key messages. Each step the action is
+that of the most recently pressed key that is held, or was tapped since the last step (a press and
+release between two steps still counts).
 """
 
 from __future__ import annotations
@@ -23,6 +25,9 @@ from wrappers.partners.scripted import (
     MPE_RIGHT,
     MPE_UP,
 )
+
+# Overcooked's actions (overcooked-ai's Action.ALL_ACTIONS order): north, south, east, west, stay, interact
+OVERCOOKED_NORTH, OVERCOOKED_SOUTH, OVERCOOKED_EAST, OVERCOOKED_WEST, OVERCOOKED_STAY, OVERCOOKED_INTERACT = range(6)
 
 #: key name (``pygame.key.key_code`` names) -> action, and the action when no key is pressed
 KEY_MAPS: dict[str, tuple[dict[str, int], int]] = {
@@ -57,32 +62,51 @@ KEY_MAPS: dict[str, tuple[dict[str, int], int]] = {
     ),
 }
 KEY_MAPS["spread"] = KEY_MAPS["tag"]
+# Overcooked cook: arrows/WASD walk (and turn), space picks up, puts down, serves; no key stays
+KEY_MAPS["overcooked"] = (
+    {
+        "up": OVERCOOKED_NORTH,
+        "w": OVERCOOKED_NORTH,
+        "down": OVERCOOKED_SOUTH,
+        "s": OVERCOOKED_SOUTH,
+        "right": OVERCOOKED_EAST,
+        "d": OVERCOOKED_EAST,
+        "left": OVERCOOKED_WEST,
+        "a": OVERCOOKED_WEST,
+        "space": OVERCOOKED_INTERACT,
+    },
+    OVERCOOKED_STAY,
+)
 
 #: one line per game for the on-screen help
 KEY_HELP = {
     "kaz": "arrows/WASD: up/down walk, left/right turn, SPACE shoots",
     "tag": "arrows/WASD: move",
     "spread": "arrows/WASD: move",
+    "overcooked": "arrows/WASD: walk, SPACE: pick up / put down / serve",
 }
 
 
-class KeyboardPartner:
-    """Plays the human's seat from keyboard events.
+def key_map_name(game: str) -> str:
+    """The key map of a game name (``"overcooked-cramped_room"`` uses ``"overcooked"``'s)."""
+    name = game.split("-", 1)[0]
+    if name not in KEY_MAPS:
+        raise ValueError(f"No key map for game {game!r}: expected one of {sorted(KEY_MAPS)} (or overcooked-<layout>)")
+    return name
 
-    :param game: ``"kaz"``, ``"tag"`` or ``"spread"`` (selects the key map)
+
+class KeyPartner:
+    """Plays the human's seat from key presses and releases, named as in :data:`KEY_MAPS`.
+
+    :param game: ``"kaz"``, ``"tag"``, ``"spread"``, ``"overcooked"`` or ``"overcooked-<layout>"`` (selects the key map)
     """
 
     def __init__(self, game: str) -> None:
-        import pygame  # local: only the keyboard partner needs pygame's key codes
-
-        if game not in KEY_MAPS:
-            raise ValueError(f"No key map for game {game!r}: expected one of {sorted(KEY_MAPS)}")
-        names, self.idle_action = KEY_MAPS[game]
         self.game = game
-        self.key_actions = {pygame.key.key_code(name): action for name, action in names.items()}
-        self._held: set[int] = set()  # keys held now
-        self._tapped: set[int] = set()  # keys pressed since the last step
-        self._pressed_at: dict[int, int] = {}  # key -> press counter of its latest press
+        self.key_actions, self.idle_action = KEY_MAPS[key_map_name(game)]
+        self._held: set[str] = set()  # keys held now
+        self._tapped: set[str] = set()  # keys pressed since the last step
+        self._pressed_at: dict[str, int] = {}  # key -> press counter of its latest press
         self.n_key_presses = 0
 
     def reset(self, seed: int | None = None) -> None:
@@ -90,20 +114,19 @@ class KeyboardPartner:
         self._held.clear()
         self._tapped.clear()
 
-    def handle_event(self, event: Any) -> None:
-        """Update the key state from a pygame event (others are ignored)."""
-        import pygame
-
-        key = getattr(event, "key", None)
+    def press(self, key: str) -> bool:
+        """A key went down; returns whether the game uses it."""
         if key not in self.key_actions:
-            return
-        if event.type == pygame.KEYDOWN:
-            self._held.add(key)
-            self._tapped.add(key)
-            self.n_key_presses += 1
-            self._pressed_at[key] = self.n_key_presses
-        elif event.type == pygame.KEYUP:
-            self._held.discard(key)
+            return False
+        self._held.add(key)
+        self._tapped.add(key)
+        self.n_key_presses += 1
+        self._pressed_at[key] = self.n_key_presses
+        return True
+
+    def release(self, key: str) -> None:
+        """A key went up."""
+        self._held.discard(key)
 
     def __call__(self, obs: Any, info: dict[str, Any]) -> int:
         candidates = self._held | self._tapped
@@ -114,4 +137,29 @@ class KeyboardPartner:
         return self.key_actions[max(candidates, key=self._pressed_at.__getitem__)]
 
     def __repr__(self) -> str:
-        return f"KeyboardPartner(game={self.game!r})"
+        return f"{type(self).__name__}(game={self.game!r})"
+
+
+class KeyboardPartner(KeyPartner):
+    """Plays the human's seat from pygame keyboard events.
+
+    :param game: ``"kaz"``, ``"tag"``, ``"spread"`` or ``"overcooked[-<layout>]"`` (selects the key map)
+    """
+
+    def __init__(self, game: str) -> None:
+        import pygame  # local: only the pygame keyboard needs pygame's key codes
+
+        super().__init__(game)
+        self._names = {pygame.key.key_code(name): name for name in self.key_actions}
+
+    def handle_event(self, event: Any) -> None:
+        """Update the key state from a pygame event (others are ignored)."""
+        import pygame
+
+        name = self._names.get(getattr(event, "key", None))
+        if name is None:
+            return
+        if event.type == pygame.KEYDOWN:
+            self.press(name)
+        elif event.type == pygame.KEYUP:
+            self.release(name)

@@ -39,6 +39,8 @@ from typing import Any
 import numpy as np
 
 from sb3_rlhg.files import write_json_atomic
+from wrappers.play.match import open_match
+from wrappers.play.scenes import seat_marker
 
 #: questionnaire items: key in the session file -> statement (answered 1 = disagree ... 5 = agree)
 QUESTIONS = {
@@ -135,25 +137,6 @@ def sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
-def seat_marker(embedded: Any) -> tuple[float, float, float] | None:
-    """Where the human's seat is in the rendered frame, (x, y, radius) in pixels; None if it is gone."""
-    seat, raw = embedded.human_seat, embedded.game.env.unwrapped
-    if embedded.game.name == "kaz":
-        player = raw.agent_map[seat]
-        if not player.is_alive:
-            return None
-        rect = player.rect
-        return float(rect.centerx), float(rect.centery), 26.0
-    # MPE: the same transform as mpe2's SimpleEnv.draw
-    entities = raw.world.entities
-    cam_range = np.max(np.abs(np.array([e.state.p_pos for e in entities])))
-    entity = next(e for e in entities if e.name == seat)
-    x, y = entity.state.p_pos
-    x = (x / cam_range) * raw.width // 2 * 0.9 + raw.width // 2
-    y = (-y / cam_range) * raw.height // 2 * 0.9 + raw.height // 2
-    return float(x), float(y), 18.0
-
-
 def make_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--game", choices=_GAMES, default="kaz", help="the game (the human's seat: archer_0 / adversary_0)")
@@ -185,7 +168,7 @@ def play(args: argparse.Namespace) -> Path:
     os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
     import pygame
 
-    from wrappers import PolicyPartner, SingleAIEnv
+    from wrappers import PolicyPartner
     from wrappers.demos.recording import SESSION_FORMAT, DemonstrationError, DemoRecorder, load_demonstrations
     from wrappers.partners.keyboard import KEY_HELP, KeyboardPartner
 
@@ -206,21 +189,10 @@ def play(args: argparse.Namespace) -> Path:
 
     pygame.init()
     keyboard = KeyboardPartner(args.game)
-    game_kwargs = {} if args.max_cycles is None else {"max_cycles": args.max_cycles}
-    env = SingleAIEnv(args.game, partner=keyboard, render_mode="rgb_array", **game_kwargs)
-    base_dim = env.observation_space.shape[0]
-    agent_dim = agent.observation_space.shape[0]
-    if agent_dim == base_dim + 1:
-        # trained with the task gate (beta < 1): rebuild the env with the human-present flag
-        env.close()
-        env = SingleAIEnv(args.game, partner=keyboard, task_gate=True, render_mode="rgb_array", **game_kwargs)
-    elif agent_dim != base_dim:
-        raise SystemExit(
-            f"error: agent {code} expects observations of size {agent_dim}, but {args.game}'s AI seat has {base_dim}: "
-            "was it trained on another game?"
-        )
-    if agent.action_space != env.action_space:
-        raise SystemExit(f"error: agent {code} acts in {agent.action_space}, {args.game}'s AI seat in {env.action_space}")
+    try:
+        env = open_match(args.game, agent, keyboard, args.max_cycles, render_mode="rgb_array", label=f"agent {code}")
+    except ValueError as error:
+        raise SystemExit(f"error: {error}") from error
     recorder = DemoRecorder(env, source=f"keyboard:{args.player}")
     embedded = env.embedded
 

@@ -1,0 +1,75 @@
+"""``scripts/play_web.py``: start a browser study (see :mod:`wrappers.play.web`).
+
+python scripts/play_web.py --game tag --agent ppo=runs/ppo.zip --agent rlhg=runs/rlhg.zip --data study.sqlite
+python scripts/play_web.py --make-ids 30 > ids.txt      # unguessable participant ids to hand out
+python scripts/play_web.py ... --participants ids.txt   # only those ids may join
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import secrets
+from pathlib import Path
+
+from wrappers.play.match import PLAY_RATES
+
+
+def make_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--game", choices=sorted(PLAY_RATES), default="tag", help="the game participants play")
+    parser.add_argument("--agent", action="append", default=[], help="[LABEL=]PATH of an agent zip; repeat for several")
+    parser.add_argument("--games-per-agent", type=int, default=3, help="games each participant plays with each agent")
+    parser.add_argument("--rate", type=float, default=None, help="steps per second (default: 15, Overcooked 5)")
+    parser.add_argument("--max-cycles", type=int, default=None, help="game length in steps (default: the game's)")
+    parser.add_argument("--data", default="study.sqlite", help="SQLite file, or a SQLAlchemy URL (postgresql+psycopg://...)")
+    parser.add_argument("--host", default="127.0.0.1", help="address to listen on (0.0.0.0: every interface)")
+    parser.add_argument("--port", type=int, default=8765, help="port to listen on")
+    parser.add_argument("--admin-token", default=os.environ.get("RLHG_ADMIN_TOKEN"), help="admin token (default: random)")
+    parser.add_argument("--participants", type=Path, default=None, help="file of allowed participant ids, one per line")
+    parser.add_argument("--consent", type=Path, default=None, help="file with the consent text to show")
+    parser.add_argument("--countdown", type=float, default=3.0, help="seconds between showing a game and its start")
+    parser.add_argument("--flush-seconds", type=float, default=0.5, help="longest time a step waits to be committed")
+    parser.add_argument("--make-ids", type=int, default=None, metavar="N", help="print N random participant ids and exit")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> None:
+    args = make_parser().parse_args(argv)
+    if args.make_ids is not None:
+        for _ in range(args.make_ids):
+            print(f"P-{secrets.token_hex(4)}")
+        return
+    from wrappers.play.protocol import PARTICIPANT_ID
+    from wrappers.play.session import parse_agents
+    from wrappers.play.web import StudyConfig, serve
+
+    agents = parse_agents(args.agent)
+    allowed = None
+    if args.participants is not None:
+        allowed = {line.strip() for line in args.participants.read_text().splitlines() if line.strip()}
+        bad = sorted(pid for pid in allowed if not PARTICIPANT_ID.match(pid))
+        if bad:
+            raise SystemExit(f"error: --participants: ids {bad[:5]} are not 1-64 letters, digits, '_', '.' or '-'")
+    config = StudyConfig(
+        game=args.game,
+        agents=[path for _, path in agents],
+        labels=[label for label, _ in agents],
+        games_per_agent=args.games_per_agent,
+        rate=args.rate if args.rate is not None else PLAY_RATES[args.game],
+        max_cycles=args.max_cycles,
+        participants=allowed,
+        countdown=args.countdown,
+        flush_seconds=args.flush_seconds,
+    )
+    if args.admin_token:
+        config.admin_token = args.admin_token
+    if args.consent is not None:
+        config.consent = args.consent.read_text().strip()
+    import torch as th
+
+    th.set_num_threads(1)  # many small forward passes: one thread is fastest and leaves the other core to the games
+    try:
+        serve(config, args.data, host=args.host, port=args.port)
+    except ValueError as error:
+        raise SystemExit(f"error: {error}") from error

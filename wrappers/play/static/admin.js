@@ -1,0 +1,42 @@
+// The admin page: every request carries the admin token; the page refreshes every 5 s.
+"use strict";
+const $ = (id) => document.getElementById(id);
+let adminToken = sessionStorage.getItem("rlhg-admin") || "";
+
+async function get(path) {
+  const response = await fetch(path, { headers: { Authorization: `Bearer ${adminToken}` } });
+  if (!response.ok) throw new Error(`${response.status}: ${(await response.json()).detail}`);
+  return response;
+}
+const fmt = (s) => s.mean === null ? "-" : s.mean.toFixed(2) + (s.ci ? ` [${s.ci[0].toFixed(2)}, ${s.ci[1].toFixed(2)}]` : "");
+const escape = (text) => String(text).replace(/[&<>"]/g, (c) => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;" })[c]);
+
+function table(id, header, rows) {
+  $(id).innerHTML = "<tr>" + header.map((h) => `<th>${escape(h)}</th>`).join("") + "</tr>" +
+    rows.map((r) => "<tr>" + r.map((c) => `<td>${escape(c)}</td>`).join("") + "</tr>").join("");
+}
+
+async function refresh() {
+  try {
+    const summary = await (await get("/api/admin/summary")).json();
+    sessionStorage.setItem("rlhg-admin", adminToken);
+    $("login").hidden = true; $("dashboard").hidden = false;
+    $("rows").textContent = "rows: " + Object.entries(summary.rows).map(([k, v]) => `${k} ${v}`).join(", ");
+    table("agents", ["agent", "label", "games", "participants", "human return", "task return", "helped", "enjoyed", "expected", "again"],
+      summary.agents.map((a) => [a.agent, a.label, a.games, a.participants, fmt(a.human_return), fmt(a.task_return),
+        fmt(a.helped), fmt(a.enjoyed), fmt(a.expected), fmt(a.again)]));
+    table("participants", ["#", "participant", "joined", "consented", "order", "games done", "unfinished", "answered"],
+      summary.participants.map((p) => [p.number, p.participant, p.joined, p.consented || "-", p.order.join(" "),
+        p.games_done, p.games_unfinished, p.answered]));
+    const blob = await (await get("/api/admin/plot.png")).blob();
+    $("plot").src = URL.createObjectURL(blob);
+  } catch (error) { $("admin-error").textContent = error.message; $("login").hidden = false; }
+}
+$("login-btn").onclick = () => { adminToken = $("admin-token").value.trim(); refresh(); };
+$("csv-btn").onclick = async () => {
+  const link = document.createElement("a");
+  link.href = URL.createObjectURL(await (await get("/api/admin/games.csv")).blob());
+  link.download = "games.csv"; link.click();
+};
+if (adminToken) refresh();
+setInterval(() => { if (!$("dashboard").hidden) refresh(); }, 5000);

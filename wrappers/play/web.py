@@ -1,0 +1,383 @@
+"""The browser play kit: participants play the human's seat in their browser, beside agents shown only by a code.
+
+``scripts/play_web.py --game tag --agent A.zip --agent B.zip --data study.sqlite`` starts it (FastAPI on
+uvicorn). Each participant's game runs on the server at a fixed rate (:data:`wrappers.play.match.PLAY_RATES`);
+every step the page gets the game's scene (:mod:`wrappers.play.scenes`) and sends the keys it sees. The
+protocol (:mod:`wrappers.play.protocol`): id, consent, the agents in a Latin-square order, N games each, the
+four questions after each agent, thanks. Everything goes to the database (:mod:`wrappers.play.store`):
+each game's steps in a transaction every ``flush_seconds``, each answer in its own.
+
+Routes: ``/`` the participant's page; ``POST /api/join``, ``GET /api/state``, ``POST /api/consent``,
+``POST /api/answers`` (the participant's own session, header ``X-Session-Token``); ``/ws`` the game
+(first message ``hello`` with the token); ``/admin`` the admin page and ``/api/admin/*`` its data
+(header ``Authorization: Bearer <admin token>``).
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import json
+import logging
+import secrets
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Annotated, Any
+
+import numpy as np
+from fastapi import Depends, FastAPI, Header, HTTPException, Request, WebSocket, WebSocketDisconnect
+from fastapi.responses import FileResponse, JSONResponse, Response
+from fastapi.staticfiles import StaticFiles
+from pydantic import ValidationError
+
+from wrappers.demos.recording import seat_metadata
+from wrappers.partners.keyboard import KEY_HELP, KeyPartner, key_map_name
+from wrappers.play import protocol, report
+from wrappers.play.match import load_agent, open_match
+from wrappers.play.scenes import scene
+from wrappers.play.session import QUESTIONS, agent_kind, sha256
+from wrappers.play.store import DONE, LEFT, Store, floats
+
+STATIC = Path(__file__).parent / "static"
+log = logging.getLogger("sb3_rlhg.play")
+
+#: websocket close codes (RFC 6455): unsupported data, bad payload, policy violation, too big
+CLOSE_BINARY, CLOSE_MALFORMED, CLOSE_POLICY, CLOSE_TOO_BIG = 1003, 1007, 1008, 1009
+
+
+@dataclass
+class StudyConfig:
+    """A study's settings.
+
+    :param game: a key of :data:`wrappers.play.match.PLAY_RATES`
+    :param agents: the agent zips, in the order the admin page lists them
+    :param games_per_agent: N, the games each participant plays with each agent
+    :param rate: steps per second of every game
+    :param max_cycles: game length in steps (default: the game's)
+    :param admin_token: the admin page's token (default: a random one, printed at start)
+    :param participants: the allowed participant ids (default: anyone with a valid id may join)
+    :param consent: the consent text shown before the first game
+    :param countdown: seconds between showing a game and its first step
+    :param flush_seconds: the longest a step waits to be committed to the database
+    :param labels: a label per agent (default: PPO / HRE / RLHG read from the zip)
+    """
+
+    game: str
+    agents: list[Path]
+    games_per_agent: int = 3
+    rate: float = 15.0
+    max_cycles: int | None = None
+    admin_token: str = field(default_factory=lambda: secrets.token_urlsafe(18))
+    participants: set[str] | None = None
+    consent: str = (
+        "You will play a short video game several times, each time with an AI teammate. "
+        "Every key you press and every answer you give is recorded, under the id you entered only. "
+        "You can stop at any time."
+    )
+    countdown: float = 3.0
+    flush_seconds: float = 0.5
+    labels: list[str] | None = None
+
+
+class StudyServer:
+    """The app's state: the study, its database, the loaded agents, and the games being played."""
+
+    def __init__(self, config: StudyConfig, store: Store) -> None:
+        if config.games_per_agent < 1:
+            raise ValueError(f"games_per_agent={config.games_per_agent}: expected at least 1")
+        if not config.rate > 0:
+            raise ValueError(f"rate={config.rate}: expected a positive number of steps per second")
+        if not config.agents:
+            raise ValueError("A study needs at least one agent zip")
+        self.config, self.store = config, store
+        self.keys = KEY_HELP[key_map_name(config.game)]
+        self.policies = [load_agent(path) for path in config.agents]
+        labels = config.labels or [agent_kind(path) for path in config.agents]
+        agents = [{"label": label, "sha256": sha256(path)} for label, path in zip(labels, config.agents, strict=True)]
+        # fails early (before any participant) if an agent does not fit the game
+        for index, policy in enumerate(self.policies):
+            open_match(config.game, policy, KeyPartner(config.game), config.max_cycles, label=f"agent {index}").close()
+        store.check_study({"game": config.game, "games_per_agent": config.games_per_agent, "agents": agents})
+        codes = store.set_default("codes", protocol.agent_codes(len(agents)))
+        self.agents = [{**a, "code": c, "path": str(p)} for a, c, p in zip(agents, codes, config.agents, strict=True)]
+        self.salt = store.set_default("salt", secrets.token_hex(8))  # seeds the games (protocol.game_seed)
+        self.recovered = store.recover()
+        # one writer thread: the database sees the batches in order and the event loop never waits on it
+        self.db = ThreadPoolExecutor(max_workers=1, thread_name_prefix="study-db")
+        self.playing: dict[str, asyncio.Task] = {}
+
+    async def run_db(self, fn: Any, *args: Any) -> Any:
+        return await asyncio.get_running_loop().run_in_executor(self.db, fn, *args)
+
+    async def state(self, participant: dict[str, Any]) -> dict[str, Any]:
+        """The participant's next page, with what the page needs to show it."""
+        done, answered = await self.run_db(self.store.progress, participant["pid"])
+        page = protocol.next_page(participant, done, answered, self.config.games_per_agent)
+        out = {**page, "participant": participant["pid"], "n_agents": len(self.agents), "n_games": self.config.games_per_agent}
+        if "agent" in page:
+            out["code"] = self.agents[page.pop("agent")]["code"]
+            out.pop("agent", None)
+        if page["page"] == "consent":
+            out["consent"] = self.config.consent
+        if page["page"] == "questions":
+            out["questions"] = QUESTIONS
+        out["keys"] = self.keys
+        return out
+
+    async def play(self, ws: WebSocket, participant: dict[str, Any], partner: KeyPartner) -> None:
+        """Play the participant's next game to its end (or until the page leaves), recording every step."""
+        config, pid = self.config, participant["pid"]
+        done, answered = await self.run_db(self.store.progress, pid)
+        page = protocol.next_page(participant, done, answered, config.games_per_agent)
+        if page["page"] != "play":
+            await ws.send_json({"type": "state", "state": await self.state(participant)})
+            return
+        agent_index, block, round_ = page["agent"], page["block"], page["round"]
+        seed = protocol.game_seed(self.salt, participant["number"], round_)
+        policy = self.policies[agent_index]
+        env = await asyncio.to_thread(open_match, config.game, policy, partner, config.max_cycles)
+        embedded = env.embedded
+        seat_events: list[dict[str, Any]] = []
+        embedded.add_seat_observer(lambda event: seat_events.append(event) if event["kind"] == "step" else None)
+        seat = seat_metadata(embedded)
+        game_id = await self.run_db(self.store.start_game, pid, agent_index, block, round_, seed, seat)
+        obs, _ = env.reset(seed=seed)
+        policy.reset(seed=seed)
+        human, task, t = np.zeros(embedded.n_human_goals), 0.0, 0
+        batch: list[dict[str, Any]] = []
+        writes: list[asyncio.Future] = []
+        status = LEFT
+        code = self.agents[agent_index]["code"]
+        header = {"code": code, "block": block, "round": round_, "max_steps": embedded.max_cycles, "rate": config.rate}
+        loop = asyncio.get_running_loop()
+        try:
+            await ws.send_json({"type": "ready", **header, "countdown": config.countdown, "scene": scene(embedded)})
+            await asyncio.sleep(config.countdown)
+            partner.reset()
+            started = loop.time()
+            next_tick, last_flush = started, started
+            ended = False
+            while not ended:
+                action = policy(obs, {})
+                seat_events.clear()
+                step_obs = obs
+                obs, reward, terminated, truncated, info = env.step(action)
+                human += info["human_reward"]
+                task += reward
+                event = seat_events[0] if seat_events else None
+                batch.append(
+                    {
+                        "game_id": game_id,
+                        "t": t,
+                        "wall": round(loop.time() - started, 4),
+                        "ai_obs": floats(step_obs),
+                        "ai_action": int(action),
+                        "human_obs": None if event is None else floats(event["obs"]),
+                        "human_action": None if event is None else int(event["action"]),
+                        "reward": float(reward),
+                        "seat_reward": None if event is None else event["reward"],
+                        "human_reward": floats(info["human_reward"]),
+                        "terminated": terminated,
+                        "truncated": truncated,
+                        "seat_terminated": None if event is None else event["terminated"],
+                        "seat_truncated": None if event is None else event["truncated"],
+                    }
+                )
+                t += 1
+                ended = terminated or truncated
+                frame = {"type": "frame", "t": t, "score": float(human.sum()), "team": float(task), "scene": scene(embedded)}
+                await ws.send_json(frame)
+                now = loop.time()
+                if now - last_flush >= config.flush_seconds and not ended:
+                    writes.append(loop.run_in_executor(self.db, self.store.add_steps, batch))
+                    batch, last_flush = [], now
+                next_tick += 1.0 / config.rate
+                delay = next_tick - loop.time()
+                if delay > 0:
+                    await asyncio.sleep(delay)
+                else:
+                    next_tick = loop.time()  # fell behind: go on at the rate, do not burst to catch up
+            status = DONE
+        finally:
+            summary = {
+                "game_id": game_id,
+                "status": status,
+                "steps": t,
+                "human_return": float(human.sum()),
+                "human_returns": json.dumps([float(x) for x in human]),
+                "task_return": float(task),
+                "key_presses": partner.n_key_presses,
+            }
+            writes.append(loop.run_in_executor(self.db, self.store.add_steps, batch, summary))
+            env.close()
+            await asyncio.gather(*writes)
+        await ws.send_json({"type": "over", "score": float(human.sum()), "team": float(task), "steps": t})
+        await ws.send_json({"type": "state", "state": await self.state(await self.run_db(self.store.participant, pid))})
+
+
+async def receive(ws: WebSocket) -> protocol.Hello | protocol.Start | protocol.Key | None:
+    """The next validated message; closes the connection (and returns None) on anything invalid."""
+    message = await ws.receive()
+    if message["type"] == "websocket.disconnect":
+        raise WebSocketDisconnect(message.get("code", 1000))
+    text = message.get("text")
+    if text is None:
+        await ws.close(CLOSE_BINARY, "text messages only")
+        return None
+    if len(text.encode()) > protocol.MAX_MESSAGE_BYTES:
+        await ws.close(CLOSE_TOO_BIG, f"messages are at most {protocol.MAX_MESSAGE_BYTES} bytes")
+        return None
+    try:
+        return protocol.CLIENT_MESSAGE.validate_json(text)
+    except ValidationError as error:
+        await ws.close(CLOSE_MALFORMED, f"invalid message: {error.errors()[0]['msg']}"[:120])
+        return None
+
+
+async def _session_participant(request: Request, x_session_token: str = Header(default="")) -> dict[str, Any]:
+    server: StudyServer = request.app.state.server
+    found = await server.run_db(server.store.participant_of, x_session_token) if x_session_token else None
+    if found is None:
+        raise HTTPException(401, "unknown or missing session token (header X-Session-Token): join first")
+    return found
+
+
+def _admin(request: Request, authorization: str = Header(default="")) -> None:
+    scheme, _, token = authorization.partition(" ")
+    expected = request.app.state.server.config.admin_token
+    if scheme.lower() != "bearer" or not secrets.compare_digest(token.encode(), expected.encode()):
+        raise HTTPException(401, "admin token required (header Authorization: Bearer <token>)")
+
+
+#: the participant whose session token the request carries (every participant route needs one)
+Participant = Annotated[dict, Depends(_session_participant)]
+
+
+def create_app(config: StudyConfig, store: Store) -> FastAPI:
+    """The study's ASGI app (see the module docstring)."""
+    server = StudyServer(config, store)
+
+    @contextlib.asynccontextmanager
+    async def lifespan(_app: FastAPI) -> Any:
+        yield
+        server.db.shutdown(wait=True)  # the last batches are committed before the process ends
+
+    app = FastAPI(title="sb3-rlhg play", docs_url=None, redoc_url=None, openapi_url=None, lifespan=lifespan)
+    app.state.server = server
+    app.mount("/static", StaticFiles(directory=STATIC), name="static")
+
+    @app.get("/")
+    async def index() -> FileResponse:
+        return FileResponse(STATIC / "index.html")
+
+    @app.get("/admin")
+    async def admin_page() -> FileResponse:
+        return FileResponse(STATIC / "admin.html")
+
+    @app.post("/api/join")
+    async def join(body: protocol.Join) -> dict[str, Any]:
+        if config.participants is not None and body.participant not in config.participants:
+            raise HTTPException(403, f"participant id {body.participant!r} is not on this study's list")
+        n_agents = len(server.agents)
+        participant, token = await server.run_db(store.join, body.participant, lambda n: protocol.agent_order(n, n_agents))
+        return {"token": token, "state": await server.state(participant)}
+
+    @app.get("/api/state")
+    async def state(participant: Participant) -> dict[str, Any]:
+        return await server.state(participant)
+
+    @app.post("/api/consent")
+    async def consent(participant: Participant) -> dict[str, Any]:
+        await server.run_db(store.consent, participant["pid"])
+        return await server.state(await server.run_db(store.participant, participant["pid"]))
+
+    @app.post("/api/answers")
+    async def answer(body: protocol.Answers, participant: Participant) -> dict[str, Any]:
+        now = await server.state(participant)
+        if now["page"] != "questions":
+            raise HTTPException(409, f"no questions to answer now: the participant's next page is {now['page']!r}")
+        items = body.model_dump()
+        comment = items.pop("comment")
+        agent = participant["agent_order"][now["block"]]
+        await server.run_db(store.add_answers, participant["pid"], agent, now["block"], items, comment)
+        return await server.state(participant)
+
+    @app.websocket("/ws")
+    async def play(ws: WebSocket) -> None:
+        await ws.accept()
+        game: asyncio.Task | None = None
+        partner = KeyPartner(config.game)
+        try:
+            hello = await receive(ws)
+            if hello is None:
+                return
+            participant = await server.run_db(store.participant_of, hello.token) if isinstance(hello, protocol.Hello) else None
+            if participant is None:
+                await ws.close(CLOSE_POLICY, "the first message must be hello with a valid session token")
+                return
+            pid = participant["pid"]
+            if pid in server.playing and not server.playing[pid].done():
+                await ws.close(CLOSE_POLICY, "this participant is already playing in another window")
+                return
+            await ws.send_json({"type": "state", "state": await server.state(participant)})
+            while True:
+                message = await receive(ws)
+                if message is None:
+                    return
+                if isinstance(message, protocol.Key):
+                    if message.key not in partner.key_actions:
+                        await ws.close(CLOSE_MALFORMED, f"key {message.key!r} is not one of the game's keys")
+                        return
+                    partner.press(message.key) if message.down else partner.release(message.key)
+                elif isinstance(message, protocol.Start) and (game is None or game.done()):
+                    participant = await server.run_db(store.participant_of, hello.token)
+                    game = asyncio.create_task(server.play(ws, participant, partner))
+                    server.playing[pid] = game
+                elif isinstance(message, protocol.Hello):
+                    await ws.close(CLOSE_POLICY, "hello is only the first message")
+                    return
+        except WebSocketDisconnect:
+            pass
+        finally:
+            if game is not None and not game.done():
+                game.cancel()
+                with contextlib.suppress(asyncio.CancelledError, WebSocketDisconnect, RuntimeError):
+                    await game
+            elif game is not None and not game.cancelled() and isinstance(game.exception(), Exception):
+                failure = game.exception()
+                if not isinstance(failure, (WebSocketDisconnect, RuntimeError)):
+                    log.error("game failed", exc_info=failure)
+
+    @app.get("/api/admin/summary", dependencies=[Depends(_admin)])
+    async def summary() -> JSONResponse:
+        return JSONResponse(await server.run_db(report.admin_summary, store, server.agents))
+
+    @app.get("/api/admin/games.csv", dependencies=[Depends(_admin)])
+    async def games_csv() -> Response:
+        text = await server.run_db(report.games_csv, store, server.agents)
+        return Response(text, media_type="text/csv", headers={"Content-Disposition": "attachment; filename=games.csv"})
+
+    @app.get("/api/admin/plot.png", dependencies=[Depends(_admin)])
+    async def plot() -> Response:
+        png = await server.run_db(report.plot_png, store, server.agents)
+        return Response(png, media_type="image/png")
+
+    return app
+
+
+def serve(config: StudyConfig, data: str, host: str = "127.0.0.1", port: int = 8765) -> None:
+    """Run the study's server until stopped (Ctrl-C)."""
+    import uvicorn
+
+    from wrappers.play.store import database_url
+
+    store = Store(database_url(data))
+    app = create_app(config, store)
+    server: StudyServer = app.state.server
+    print(f"sb3-rlhg play: {config.game}, {len(server.agents)} agents, {config.games_per_agent} games each; data {store.url}")
+    if server.recovered:
+        print(f"  {server.recovered} game(s) interrupted by the last stop are marked 'interrupted' and will be played again")
+    print(f"  participants: http://{host}:{port}/")
+    print(f"  admin:        http://{host}:{port}/admin   token {config.admin_token}")
+    uvicorn.run(app, host=host, port=port, log_level="warning", ws_max_size=protocol.MAX_MESSAGE_BYTES * 4)
