@@ -1,0 +1,81 @@
+"""The study server as a process: many participants at once, and a kill in the middle of a game."""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import sqlite3
+import time
+
+import websockets.sync.client as ws_client
+
+from tests.play.conftest import TAG_AGENT
+from wrappers.play.load import run_load
+
+RATE = 15.0
+
+
+def test_eight_participants_play_at_once_at_the_configured_rate(start_server, tmp_path):
+    # games of 900 steps at 15 steps/s: each participant plays one 60-second game
+    server = start_server(
+        ["--game", "tag", "--agent", f"a={TAG_AGENT}", "--agent", f"b={TAG_AGENT}"]
+        + ["--max-cycles", "900", "--countdown", "0", "--games-per-agent", "1"]
+    )
+    reports = asyncio.run(run_load(server.url, 8, 55.0, ["up", "down", "left", "right"]))
+    errors = [e for r in reports for e in r.errors]
+    assert not errors, errors
+    games = [g for r in reports for g in r.games]
+    assert len(games) == 8 and all(g.over for g in games), [(g.participant, g.frames, g.over) for g in games]
+    seen_rates = {g.participant: round(g.rate, 2) for g in games}
+    assert min(seen_rates.values()) >= 0.9 * RATE, seen_rates
+    with sqlite3.connect(tmp_path / "study.sqlite") as db:
+        recorded = db.execute(
+            "SELECT g.pid, g.steps, g.status, COUNT(s.t), MAX(s.wall), MAX(s.t) FROM games g "
+            "JOIN steps s ON s.game_id = g.id GROUP BY g.id"
+        ).fetchall()
+    assert len(recorded) == 8
+    by_participant = {g.participant: g.frames for g in games}
+    for pid, steps, status, rows, wall, last_t in recorded:
+        # nothing lost: every step the participant saw is in the database, once, numbered without gaps
+        assert status == "done" and steps == rows == by_participant[pid] == 900 and last_t == 899, (pid, steps, rows)
+        assert (rows - 1) / wall >= 0.9 * RATE, (pid, rows, wall)  # the server's own step times
+    print("load test rates seen by the participants:", seen_rates)
+
+
+def test_a_killed_server_loses_at_most_the_last_second_and_restarts_cleanly(start_server, tmp_path):
+    args = ["--game", "tag", "--agent", f"a={TAG_AGENT}", "--max-cycles", "600", "--countdown", "0", "--games-per-agent", "1"]
+    server = start_server(args)
+    token = server.join("crash-1")
+    frames = 0
+    with ws_client.connect(server.ws_url()) as ws:
+        ws.send(json.dumps({"type": "hello", "token": token}))
+        assert json.loads(ws.recv())["state"]["page"] == "play"
+        ws.send(json.dumps({"type": "start"}))
+        started = time.monotonic()
+        while time.monotonic() - started < 4.0:
+            message = json.loads(ws.recv())
+            if message["type"] == "frame":
+                frames = message["t"]
+                if frames == 20:
+                    ws.send(json.dumps({"type": "key", "key": "left", "down": True}))
+        server.kill()  # mid-game, no shutdown handler
+    db_path = tmp_path / "study.sqlite"
+    with sqlite3.connect(db_path) as db:
+        recorded = db.execute("SELECT COUNT(*) FROM steps").fetchone()[0]
+        status = db.execute("SELECT status FROM games").fetchall()
+    assert status == [("playing",)]
+    assert frames >= 50 and recorded >= frames - RATE, (frames, recorded)  # at most the last second is lost
+    assert recorded <= frames
+    # restart on the same database: the game is marked interrupted, its steps stay, the participant plays it again
+    again = start_server(args, data=db_path)
+    with sqlite3.connect(db_path) as db:
+        assert db.execute("SELECT status, steps FROM games").fetchall() == [("interrupted", recorded)]
+    assert "1 game(s) interrupted" in again.read_log()
+    token = again.join("crash-1", consent=False)
+    with ws_client.connect(again.ws_url()) as ws:
+        ws.send(json.dumps({"type": "hello", "token": token}))
+        state = json.loads(ws.recv())["state"]
+        assert (state["page"], state["round"]) == ("play", 0)
+        ws.send(json.dumps({"type": "start"}))
+        assert json.loads(ws.recv())["type"] == "ready"
+        assert json.loads(ws.recv())["type"] == "frame"
