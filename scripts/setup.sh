@@ -3,7 +3,16 @@
 # (made by scripts/lock.sh). Idempotent: a second run is fast.
 # torch is installed first, from the lock's CPU build, so that stable-baselines3's bare `torch`
 # requirement resolves against it instead of pulling a multi-GB CUDA build.
+# --browser also installs Debian's chromium and chromium-driver if missing (the browser play kit's test drives
+# them; apt-get needs root, or sudo).
 set -euo pipefail
+BROWSER=0
+for arg in "$@"; do
+  case "$arg" in
+    --browser) BROWSER=1 ;;
+    *) echo "setup.sh: unknown option $arg (expected --browser)" >&2; exit 2 ;;
+  esac
+done
 cd "$(dirname "$0")/.."
 PYTHON="${PYTHON:-python3}"
 LOCK="${LOCK:-constraints/lock.txt}"
@@ -25,4 +34,15 @@ PYTHONWARNINGS="ignore:Editable installation" pip_install -c "$LOCK" --no-build-
 step "5/5 overcooked-ai, without its declared deps"
 # wrappers.overcooked uses only overcooked-ai's MDP and data: its declared deps (gym, pygame, ipython) clash
 pip_install -c "$LOCK" --no-deps overcooked-ai
+if [ "$BROWSER" = 1 ]; then
+  if command -v chromium >/dev/null && command -v chromedriver >/dev/null; then
+    step "browser: $(chromium --version 2>/dev/null | head -1) and its chromedriver are installed"
+  else
+    step "browser: installing Debian's chromium and chromium-driver (apt-get, a few minutes)"
+    SUDO=""
+    [ "$(id -u)" = 0 ] || SUDO="sudo"
+    $SUDO apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq chromium chromium-driver >/dev/null
+  fi
+fi
 step "done: $(.venv/bin/python -m pip freeze --exclude-editable | wc -l) packages in .venv"

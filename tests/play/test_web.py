@@ -245,3 +245,21 @@ def test_the_database_exports_demonstrations_for_cloning_and_a_csv(tmp_path):
     assert len(lines) == 3 and lines[0].startswith("game_id,participant,agent,label")
     first = summary["agents"][0]
     assert first["games"] == 1 and first["helped"]["mean"] == 4 and first["comments"] == ["fine"]
+
+
+def test_summarize_sessions_reads_the_database_and_writes_the_exports(tmp_path, capsys):
+    from wrappers.play.sessions import main
+
+    client, store = make_client(tmp_path, games_per_agent=1, rate=100.0)
+    with client:
+        token, _ = join(client, "s-1")
+        play_game(client, token)
+        client.post("/api/answers", headers={"X-Session-Token": token}, json=ANSWERS)
+    store.close()
+    rows = main(["--db", str(tmp_path / "study.sqlite"), "--csv", str(tmp_path / "g.csv"), "--demos", str(tmp_path / "d.npz")])
+    printed = capsys.readouterr().out
+    assert [r["label"] for r in rows] == ["A", "B"] and rows[0]["games"] == 1 and rows[1]["games"] == 0
+    assert "human return" in printed and "steps 12" in printed
+    assert load_demonstrations(tmp_path / "d.npz").n_steps == 12 and (tmp_path / "g.csv").is_file()
+    with pytest.raises(SystemExit, match="does not exist"):
+        main(["--db", str(tmp_path / "missing.sqlite")])

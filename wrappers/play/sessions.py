@@ -1,7 +1,12 @@
-"""Per-agent table of the sessions saved by ``scripts/play.py``.
+"""Per-agent table of the sessions saved by ``scripts/play.py``, or of a browser study's database.
 
     python scripts/summarize_sessions.py runs/sessions            # every session_*.json in the folder
     python scripts/summarize_sessions.py a.json b.json --csv table.csv
+    python scripts/summarize_sessions.py --db study.sqlite --csv games.csv --demos participants.npz
+
+With ``--db`` (``scripts/play_web.py``'s database, a file or a SQLAlchemy URL): the per-agent table with 95 %
+bootstrap CIs over participants (:mod:`wrappers.play.report`), ``--csv`` one row per game, ``--demos`` every
+step the participants played in the demonstration format (``scripts/clone_partner.py`` clones them).
 
 One row per agent label (PPO / HRE / RLHG / ...): sessions, players, the human's goal score and the
 team's task return (mean +- standard deviation), and the mean answer to each questionnaire item
@@ -105,7 +110,13 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
     parser.add_argument("paths", nargs="*", type=Path, default=[Path("runs/sessions")], help="session files or folders")
     parser.add_argument("--csv", type=Path, default=None, help="also write the table as CSV")
     parser.add_argument("--json", type=Path, default=None, help="also write the table as JSON")
+    parser.add_argument("--db", default=None, help="a browser study's database (scripts/play_web.py --data)")
+    parser.add_argument("--demos", type=Path, default=None, help="with --db: write the participants' steps as demonstrations")
     args = parser.parse_args(argv)
+    if args.db is not None:
+        return summarize_database(args.db, args.csv, args.demos, args.json)
+    if args.demos is not None:
+        parser.error("--demos needs --db (session files keep their demonstrations in their own .npz)")
     rows = summarize([load_session(p) for p in find_sessions(args.paths)])
     print(format_table(rows))
     if args.csv:
@@ -116,3 +127,38 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
     if args.json:
         args.json.write_text(json.dumps(rows, indent=2))
     return rows
+
+
+def summarize_database(data: str, csv_path: Path | None, demos: Path | None, json_path: Path | None) -> list[dict[str, Any]]:
+    """The per-agent table of a browser study's database, and its exports."""
+    from wrappers.play.report import export
+    from wrappers.play.store import Store, database_url
+
+    if "://" not in data and not Path(data).is_file():
+        raise SystemExit(f"error: --db {data} does not exist")
+    store = Store(database_url(data))
+    try:
+        summary = export(store, demos=demos, csv_path=csv_path)
+    except ValueError as error:
+        raise SystemExit(f"error: {error}") from error
+    finally:
+        store.close()
+
+    def cell(stat: dict[str, Any]) -> str:
+        if stat["mean"] is None:
+            return "-"
+        return f"{stat['mean']:.2f}" + (f" [{stat['ci'][0]:.2f}, {stat['ci'][1]:.2f}]" if stat["ci"] else "")
+
+    header = ["agent", "label", "games", "participants", "human return", "task return", *ITEMS]
+    lines = [header]
+    for row in summary["agents"]:
+        lines.append(
+            [row["agent"], row["label"], str(row["games"]), str(row["participants"])]
+            + [cell(row[k]) for k in ("human_return", "task_return", *ITEMS)]
+        )
+    widths = [max(len(line[i]) for line in lines) for i in range(len(header))]
+    print("\n".join("  ".join(c.ljust(w) for c, w in zip(line, widths, strict=True)).rstrip() for line in lines))
+    print("rows: " + ", ".join(f"{k} {v}" for k, v in summary["rows"].items()))
+    if json_path:
+        json_path.write_text(json.dumps(summary, indent=2))
+    return summary["agents"]

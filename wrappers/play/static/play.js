@@ -49,7 +49,7 @@ function buildQuestions(next) {
 
 function draw(scene) {
   const canvas = $("game"), ctx = canvas.getContext("2d");
-  const scale = Math.min(900 / scene.w, 560 / scene.h);
+  const scale = Math.min(900 / scene.w, Math.max(240, window.innerHeight - 260) / scene.h);
   canvas.width = Math.round(scene.w * scale); canvas.height = Math.round(scene.h * scale);
   ctx.setTransform(scale, 0, 0, scale, 0, 0);
   ctx.fillStyle = scene.bg; ctx.fillRect(0, 0, scene.w, scene.h);
@@ -85,6 +85,7 @@ function connect() {
     socket.onmessage = (event) => {
       const message = JSON.parse(event.data);
       if (message.type === "ready") {
+        $("start-btn").hidden = true;
         draw(message.scene);
         $("status").textContent = `Agent ${message.code}: starting in ${message.countdown} s`;
         setTimeout(() => { playing = true; }, message.countdown * 1000);

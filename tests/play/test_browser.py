@@ -1,0 +1,91 @@
+"""A participant in a real browser: headless Chromium (Debian's chromium and chromium-driver, which .ci/run installs)
+driven by Selenium joins, consents, plays a game with the keyboard, answers the questions, and the database holds it."""
+
+from __future__ import annotations
+
+import shutil
+import sqlite3
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from tests.play.conftest import ROOT, TAG_AGENT
+from wrappers.partners.scripted import MPE_LEFT, MPE_UP
+
+CHROMIUM, CHROMEDRIVER = shutil.which("chromium"), shutil.which("chromedriver")
+SCREENSHOT = ROOT / "runs" / "screenshots" / "play_web.png"  # kept after the run (runs/ is not committed)
+
+
+@pytest.fixture
+def browser():
+    if CHROMIUM is None or CHROMEDRIVER is None:
+        pytest.fail("the browser test needs Debian's chromium and chromium-driver: apt-get install -y chromium chromium-driver")
+    from selenium import webdriver
+    from selenium.webdriver.chrome.service import Service
+
+    options = webdriver.ChromeOptions()
+    options.binary_location = CHROMIUM
+    # this machine's network is closed: no background connections, no first-run checks
+    for flag in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--disable-quic",
+                 "--no-first-run", "--disable-background-networking", "--disable-component-update", "--disable-sync",
+                 "--window-size=1100,1000"):
+        options.add_argument(flag)
+    driver = webdriver.Chrome(service=Service(executable_path=CHROMEDRIVER), options=options)
+    driver.implicitly_wait(0)
+    yield driver
+    driver.quit()
+
+
+def wait_for(condition, timeout: float = 30.0, what: str = "the page"):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        value = condition()
+        if value:
+            return value
+        time.sleep(0.1)
+    raise TimeoutError(f"timed out waiting for {what}")
+
+
+def test_a_participant_plays_and_answers_in_a_real_browser(start_server, browser, tmp_path):
+    from selenium.webdriver.common.action_chains import ActionChains
+    from selenium.webdriver.common.by import By
+    from selenium.webdriver.common.keys import Keys
+
+    server = start_server(["--game", "tag", "--agent", f"rlhg={TAG_AGENT}", "--games-per-agent", "1", "--max-cycles", "150",
+                           "--countdown", "1"])
+    browser.get(server.url + "/")
+    visible = lambda element_id: browser.find_element(By.ID, element_id).is_displayed()  # noqa: E731
+    browser.find_element(By.ID, "pid").send_keys("browser-1")
+    browser.find_element(By.ID, "join-btn").click()
+    wait_for(lambda: visible("consent"), what="the consent page")
+    browser.find_element(By.ID, "consent-btn").click()
+    wait_for(lambda: visible("play"), what="the game page")
+    assert "game 1 of 1" in browser.find_element(By.ID, "play-info").text
+    browser.find_element(By.ID, "start-btn").click()
+    wait_for(lambda: "Your score" in browser.find_element(By.ID, "status").text, what="the first frame")
+    keys = ActionChains(browser)
+    keys.key_down(Keys.ARROW_UP).pause(1.5).key_up(Keys.ARROW_UP).pause(0.3)
+    keys.key_down(Keys.ARROW_LEFT).pause(1.5).key_up(Keys.ARROW_LEFT).perform()
+    browser.save_screenshot(str(tmp_path / "game.png"))
+    wait_for(lambda: visible("questions"), timeout=30, what="the questions after the game")
+    for item, answer in {"helped": 4, "enjoyed": 5, "expected": 3, "again": 4}.items():
+        browser.find_element(By.ID, f"q-{item}-{answer}").click()
+    browser.find_element(By.ID, "comment").send_keys("it chased the prey with me")
+    browser.find_element(By.ID, "submit-answers").click()
+    wait_for(lambda: visible("thanks"), what="the thank-you page")
+
+    # the screenshot shows the game: a canvas with the arena, the entities and the ring around the player's own
+    picture = np.asarray(Image.open(tmp_path / "game.png").convert("RGB"))
+    assert picture.std() > 20 and len(np.unique(picture.reshape(-1, 3), axis=0)) > 50
+    SCREENSHOT.parent.mkdir(parents=True, exist_ok=True)
+    shutil.copy(tmp_path / "game.png", SCREENSHOT)
+    with sqlite3.connect(tmp_path / "study.sqlite") as db:
+        games = db.execute("SELECT status, steps, key_presses FROM games").fetchall()
+        actions = [a for (a,) in db.execute("SELECT human_action FROM steps ORDER BY t")]
+        answers = db.execute("SELECT helped, enjoyed, expected, again, comment FROM answers").fetchall()
+    assert games == [("done", 150, 2)]
+    assert len(actions) == 150 and actions.count(MPE_UP) >= 15 and actions.count(MPE_LEFT) >= 15
+    assert answers == [(4, 5, 3, 4, "it chased the prey with me")]
