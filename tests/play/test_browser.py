@@ -6,13 +6,12 @@ from __future__ import annotations
 import shutil
 import sqlite3
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
 from PIL import Image
 
-from tests.play.conftest import ROOT, TAG_AGENT
+from tests.play.conftest import ADMIN, ROOT, TAG_AGENT
 from wrappers.partners.scripted import MPE_LEFT, MPE_UP
 
 CHROMIUM, CHROMEDRIVER = shutil.which("chromium"), shutil.which("chromedriver")
@@ -22,16 +21,27 @@ SCREENSHOT = ROOT / "runs" / "screenshots" / "play_web.png"  # kept after the ru
 @pytest.fixture
 def browser():
     if CHROMIUM is None or CHROMEDRIVER is None:
-        pytest.fail("the browser test needs Debian's chromium and chromium-driver: apt-get install -y chromium chromium-driver")
+        pytest.fail(
+            "the browser test needs Debian's chromium and chromium-driver: apt-get install -y chromium chromium-driver"
+        )
     from selenium import webdriver
     from selenium.webdriver.chrome.service import Service
 
     options = webdriver.ChromeOptions()
     options.binary_location = CHROMIUM
     # this machine's network is closed: no background connections, no first-run checks
-    for flag in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--disable-quic",
-                 "--no-first-run", "--disable-background-networking", "--disable-component-update", "--disable-sync",
-                 "--window-size=1100,1000"):
+    for flag in (
+        "--headless=new",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-dev-shm-usage",
+        "--disable-quic",
+        "--no-first-run",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        "--window-size=1100,1000",
+    ):
         options.add_argument(flag)
     driver = webdriver.Chrome(service=Service(executable_path=CHROMEDRIVER), options=options)
     driver.implicitly_wait(0)
@@ -54,8 +64,9 @@ def test_a_participant_plays_and_answers_in_a_real_browser(start_server, browser
     from selenium.webdriver.common.by import By
     from selenium.webdriver.common.keys import Keys
 
-    server = start_server(["--game", "tag", "--agent", f"rlhg={TAG_AGENT}", "--games-per-agent", "1", "--max-cycles", "150",
-                           "--countdown", "1"])
+    server = start_server(
+        ["--game", "tag", "--agent", f"rlhg={TAG_AGENT}", "--games-per-agent", "1", "--max-cycles", "150", "--countdown", "1"]
+    )
     browser.get(server.url + "/")
     visible = lambda element_id: browser.find_element(By.ID, element_id).is_displayed()  # noqa: E731
     browser.find_element(By.ID, "pid").send_keys("browser-1")
@@ -76,6 +87,20 @@ def test_a_participant_plays_and_answers_in_a_real_browser(start_server, browser
     browser.find_element(By.ID, "comment").send_keys("it chased the prey with me")
     browser.find_element(By.ID, "submit-answers").click()
     wait_for(lambda: visible("thanks"), what="the thank-you page")
+
+    # the admin page: refused without the token, then the per-agent table and the plot
+    browser.get(server.url + "/admin")
+    browser.find_element(By.ID, "admin-token").send_keys("wrong")
+    browser.find_element(By.ID, "login-btn").click()
+    wait_for(lambda: "401" in browser.find_element(By.ID, "admin-error").text, what="the refusal of a wrong token")
+    browser.find_element(By.ID, "admin-token").clear()
+    browser.find_element(By.ID, "admin-token").send_keys(ADMIN)
+    browser.find_element(By.ID, "login-btn").click()
+    wait_for(lambda: visible("dashboard"), what="the admin dashboard")
+    rows = wait_for(lambda: browser.find_elements(By.CSS_SELECTOR, "#agents tr")[1:], what="the per-agent table")
+    cells = [c.text for c in rows[0].find_elements(By.TAG_NAME, "td")]
+    assert cells[1:4] == ["rlhg", "1", "1"] and cells[6] == "4.00", cells
+    wait_for(lambda: browser.execute_script("return document.getElementById('plot').naturalWidth") > 100, what="the plot")
 
     # the screenshot shows the game: a canvas with the arena, the entities and the ring around the player's own
     picture = np.asarray(Image.open(tmp_path / "game.png").convert("RGB"))

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import time
 from pathlib import Path
 
 import numpy as np
@@ -132,6 +133,9 @@ def test_participants_resume_where_they_stopped_and_a_game_left_midway_is_played
         # the page closed mid-game: the game is kept as 'left' with its steps, and not counted
         again, state = join(client, "p-2", consent=False)
         assert again != token and (state["page"], state["block"], state["round"]) == ("play", 0, 0)
+        deadline = time.monotonic() + 10  # the server finishes the game (writes its last steps) once it sees the close
+        while store.table("games")[0]["status"] == "playing" and time.monotonic() < deadline:
+            time.sleep(0.05)
         games = store.table("games")
         assert [g["status"] for g in games] == ["left"] and 0 < games[0]["steps"] == store.counts()["steps"]
 
@@ -263,3 +267,20 @@ def test_summarize_sessions_reads_the_database_and_writes_the_exports(tmp_path, 
     assert load_demonstrations(tmp_path / "d.npz").n_steps == 12 and (tmp_path / "g.csv").is_file()
     with pytest.raises(SystemExit, match="does not exist"):
         main(["--db", str(tmp_path / "missing.sqlite")])
+
+
+def test_one_participant_cannot_play_in_two_windows_at_once(tmp_path):
+    client, _ = make_client(tmp_path, max_cycles=300, rate=50.0)
+    with client:
+        token, _ = join(client, "twice")
+        with client.websocket_connect("/ws") as first, client.websocket_connect("/ws") as second:
+            for ws in (first, second):
+                ws.send_text(json.dumps({"type": "hello", "token": token}))
+                ws.receive_json()
+            first.send_text(json.dumps({"type": "start"}))
+            assert first.receive_json()["type"] == "ready"
+            second.send_text(json.dumps({"type": "start"}))
+            with pytest.raises(WebSocketDisconnect) as closed:
+                second.receive_json()
+            assert closed.value.code == 1008
+            assert first.receive_json()["type"] == "frame"

@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Any
 
+import anyio
 import numpy as np
 from fastapi import Depends, FastAPI, Header, HTTPException, Request, WebSocket, WebSocketDisconnect
 from fastapi.responses import FileResponse, JSONResponse, Response
@@ -216,6 +217,14 @@ class StudyServer:
         await ws.send_json({"type": "state", "state": await self.state(await self.run_db(self.store.participant, pid))})
 
 
+def _log_failure(game: asyncio.Task) -> None:
+    """A game that failed for another reason than its page leaving is a bug: say so in the server's log."""
+    if game.cancelled() or game.exception() is None:
+        return
+    if not isinstance(game.exception(), (WebSocketDisconnect, RuntimeError)):
+        log.error("a game failed", exc_info=game.exception())
+
+
 async def receive(ws: WebSocket) -> protocol.Hello | protocol.Start | protocol.Key | None:
     """The next validated message; closes the connection (and returns None) on anything invalid."""
     message = await ws.receive()
@@ -331,8 +340,13 @@ def create_app(config: StudyConfig, store: Store) -> FastAPI:
                         return
                     partner.press(message.key) if message.down else partner.release(message.key)
                 elif isinstance(message, protocol.Start) and (game is None or game.done()):
+                    elsewhere = server.playing.get(pid)
+                    if elsewhere is not None and not elsewhere.done():
+                        await ws.close(CLOSE_POLICY, "this participant is already playing in another window")
+                        return
                     participant = await server.run_db(store.participant_of, hello.token)
                     game = asyncio.create_task(server.play(ws, participant, partner))
+                    game.add_done_callback(_log_failure)
                     server.playing[pid] = game
                 elif isinstance(message, protocol.Hello):
                     await ws.close(CLOSE_POLICY, "hello is only the first message")
@@ -342,12 +356,12 @@ def create_app(config: StudyConfig, store: Store) -> FastAPI:
         finally:
             if game is not None and not game.done():
                 game.cancel()
-                with contextlib.suppress(asyncio.CancelledError, WebSocketDisconnect, RuntimeError):
+                # shielded: a server shutting down cancels this handler too, and the game must still commit its steps
+                with (
+                    anyio.CancelScope(shield=True),
+                    contextlib.suppress(asyncio.CancelledError, WebSocketDisconnect, RuntimeError),
+                ):
                     await game
-            elif game is not None and not game.cancelled() and isinstance(game.exception(), Exception):
-                failure = game.exception()
-                if not isinstance(failure, (WebSocketDisconnect, RuntimeError)):
-                    log.error("game failed", exc_info=failure)
 
     @app.get("/api/admin/summary", dependencies=[Depends(_admin)])
     async def summary() -> JSONResponse:
