@@ -1,7 +1,7 @@
 """Rollout buffer that also stores what the human achieved, for RLHG."""
 
 from collections.abc import Generator
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 import torch as th
@@ -33,10 +33,11 @@ class RLHGRolloutBufferSamples(NamedTuple):
     human_present: th.Tensor
 
 
-class RLHGRolloutBuffer(RolloutBuffer):
+class HumanBuffer:
     """
-    SB3's ``RolloutBuffer`` plus, per step, the human reward ``r^H`` (K goals), whether the
-    human was present, and the human value estimates ``V_H``, ``V_φ``, ``V_ω``.
+    What RLHG adds to an SB3 rollout buffer (a mixin placed before it, e.g. ``RolloutBuffer`` or sb3-contrib's
+    ``RecurrentRolloutBuffer``): per step, the human reward ``r^H`` (K goals), whether the human was present, and
+    the human value estimates ``V_H``, ``V_φ``, ``V_ω``.
 
     The task part (rewards, values, GAE) is SB3's unchanged. ``compute_human_returns_and_advantage``
     then adds the human-centred advantage to ``advantages`` (never to ``returns``: the task critic
@@ -45,7 +46,7 @@ class RLHGRolloutBuffer(RolloutBuffer):
     :param n_human_goals: number of human goals K
     :param human_gamma: discount of the human return
     :param human_gae_lambda: lambda of the human lambda-return
-    (other parameters: see ``RolloutBuffer``)
+    (other parameters: the buffer's own)
     """
 
     _PER_GOAL = ("human_values", "primitive_values", "gain_values", "human_returns", "human_advantages", "gains")
@@ -60,22 +61,12 @@ class RLHGRolloutBuffer(RolloutBuffer):
     task_advantages: np.ndarray
 
     def __init__(
-        self,
-        buffer_size: int,
-        observation_space: spaces.Space,
-        action_space: spaces.Space,
-        device: th.device | str = "auto",
-        gae_lambda: float = 1,
-        gamma: float = 0.99,
-        n_envs: int = 1,
-        n_human_goals: int = 1,
-        human_gamma: float = 0.99,
-        human_gae_lambda: float = 0.95,
+        self, *args: Any, n_human_goals: int = 1, human_gamma: float = 0.99, human_gae_lambda: float = 0.95, **kwargs: Any
     ):
         self.n_human_goals = n_human_goals
         self.human_gamma = human_gamma
         self.human_gae_lambda = human_gae_lambda
-        super().__init__(buffer_size, observation_space, action_space, device, gae_lambda, gamma, n_envs)
+        super().__init__(*args, **kwargs)
 
     def reset(self) -> None:
         per_goal = (self.buffer_size, self.n_envs, self.n_human_goals)
@@ -152,16 +143,6 @@ class RLHGRolloutBuffer(RolloutBuffer):
         self.human_present = self.human_present.swapaxes(0, 1).reshape(-1)
         self._human_flat = True
 
-    def get(self, batch_size: int | None = None) -> Generator[RLHGRolloutBufferSamples, None, None]:  # type: ignore[override]
-        """PPO's minibatches (same indices, drawn as SB3 draws them), each with its human targets."""
-        self._flatten_human()
-        yield from super().get(batch_size)  # type: ignore[misc]
-
-    def _get_samples(self, batch_inds: np.ndarray, env: VecNormalize | None = None) -> RLHGRolloutBufferSamples:  # type: ignore[override]
-        samples = super()._get_samples(batch_inds, env)
-        human = (self.human_returns[batch_inds], self.gains[batch_inds], self.human_present[batch_inds])
-        return RLHGRolloutBufferSamples(*samples, *map(self.to_torch, human))
-
     def human_batches(self, batch_size: int | None, rng: np.random.Generator) -> Generator[HumanSamples, None, None]:
         """
         Minibatches for the human value module alone (Stage I, or sizes other than PPO's). Shuffled with the
@@ -182,3 +163,55 @@ class RLHGRolloutBuffer(RolloutBuffer):
                 self.to_torch(self.gains[idx]),
                 self.to_torch(self.human_present[idx]),
             )
+
+
+class RLHGRolloutBuffer(HumanBuffer, RolloutBuffer):
+    """SB3's ``RolloutBuffer`` with the human side (:class:`HumanBuffer`); PPO's minibatches carry the human targets.
+
+    :param buffer_size: max number of elements in the buffer
+    :param observation_space: observation space
+    :param action_space: action space
+    :param device: PyTorch device
+    :param gae_lambda: GAE lambda of the task advantage
+    :param gamma: discount factor
+    :param n_envs: number of parallel environments
+    :param n_human_goals: number of human goals K
+    :param human_gamma: discount of the human return
+    :param human_gae_lambda: lambda of the human lambda-return
+    """
+
+    def __init__(
+        self,
+        buffer_size: int,
+        observation_space: spaces.Space,
+        action_space: spaces.Space,
+        device: th.device | str = "auto",
+        gae_lambda: float = 1,
+        gamma: float = 0.99,
+        n_envs: int = 1,
+        n_human_goals: int = 1,
+        human_gamma: float = 0.99,
+        human_gae_lambda: float = 0.95,
+    ):
+        super().__init__(
+            buffer_size,
+            observation_space,
+            action_space,
+            device,
+            gae_lambda,
+            gamma,
+            n_envs,
+            n_human_goals=n_human_goals,
+            human_gamma=human_gamma,
+            human_gae_lambda=human_gae_lambda,
+        )
+
+    def get(self, batch_size: int | None = None) -> Generator[RLHGRolloutBufferSamples, None, None]:  # type: ignore[override]
+        """PPO's minibatches (same indices, drawn as SB3 draws them), each with its human targets."""
+        self._flatten_human()
+        yield from super().get(batch_size)  # type: ignore[misc]
+
+    def _get_samples(self, batch_inds: np.ndarray, env: VecNormalize | None = None) -> RLHGRolloutBufferSamples:  # type: ignore[override]
+        samples = super()._get_samples(batch_inds, env)
+        human = (self.human_returns[batch_inds], self.gains[batch_inds], self.human_present[batch_inds])
+        return RLHGRolloutBufferSamples(*samples, *map(self.to_torch, human))

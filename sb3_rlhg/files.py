@@ -33,6 +33,11 @@ from typing import IO, Any
 import numpy as np
 import torch as th
 from gymnasium import spaces
+from sb3_contrib.common.recurrent.policies import (
+    RecurrentActorCriticCnnPolicy,
+    RecurrentActorCriticPolicy,
+    RecurrentMultiInputActorCriticPolicy,
+)
 from stable_baselines3.common.policies import ActorCriticCnnPolicy, ActorCriticPolicy, MultiInputActorCriticPolicy
 from stable_baselines3.common.save_util import load_from_zip_file
 
@@ -81,7 +86,15 @@ def save_model_atomic(model: Any, path: str | os.PathLike[str]) -> Path:
 
 #: Policy classes a zip's ``policy_class`` may name (read from the readable text of its pickle).
 KNOWN_POLICY_CLASSES: dict[str, type[ActorCriticPolicy]] = {
-    cls.__name__: cls for cls in (ActorCriticPolicy, ActorCriticCnnPolicy, MultiInputActorCriticPolicy)
+    cls.__name__: cls
+    for cls in (
+        ActorCriticPolicy,
+        ActorCriticCnnPolicy,
+        MultiInputActorCriticPolicy,
+        RecurrentActorCriticPolicy,
+        RecurrentActorCriticCnnPolicy,
+        RecurrentMultiInputActorCriticPolicy,
+    )
 }
 
 

@@ -4,27 +4,185 @@ the human returns and gains of each rollout, the human critics' updates, Stage I
 ``save`` keeps so that a resumed run continues exactly. The equations are in :mod:`sb3_rlhg.gain`.
 """
 
+import os
 from collections import deque
 from collections.abc import Sequence
-from typing import Any, TypeVar
+from typing import Any, ClassVar, TypeVar
 
 import numpy as np
 import torch as th
-from stable_baselines3.common.type_aliases import MaybeCallback
+from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
+from stable_baselines3.common.policies import ActorCriticPolicy
+from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback
 from stable_baselines3.common.utils import explained_variance, obs_as_tensor, safe_mean
 
+from sb3_rlhg import checks, files, gain
 from sb3_rlhg.buffers import RLHGRolloutBuffer
 from sb3_rlhg.gain import weighted_human_reward
 from sb3_rlhg.human_value import HumanValueModule
+from sb3_rlhg.pretrained import PPO_HYPERPARAMETERS, check_spaces, copy_pretrained_policy, hyperparameters_from_zip
 
 SelfHumanSide = TypeVar("SelfHumanSide", bound="HumanSide")
 
 
 class HumanSide:
-    """Methods RLHG adds to PPO for the human; they use PPO's attributes (``env``, ``rollout_buffer``, ``logger``, ...)."""
+    """Methods RLHG adds to PPO (or RecurrentPPO) for the human; they use its attributes (``env``, ``rollout_buffer``, ...)."""
 
     human_value: HumanValueModule
     rollout_buffer: RLHGRolloutBuffer
+    #: the self-centred algorithm this one extends, whose models and zips ``from_pretrained`` takes, and its policy class
+    pretrained_algorithm: ClassVar[type[OnPolicyAlgorithm]]
+    default_policy_class: ClassVar[type[ActorCriticPolicy]] = ActorCriticPolicy
+
+    @staticmethod
+    def _checked_human_kwargs(**human: Any) -> dict[str, Any]:
+        """The human hyperparameters (documented on :class:`sb3_rlhg.RLHG`), checked before anything is built."""
+        if human["human_advantage"] not in gain.HUMAN_ADVANTAGES:
+            raise ValueError(f"human_advantage={human['human_advantage']!r} is not one of {gain.HUMAN_ADVANTAGES}")
+        human["alpha"] = checks.finite_number("alpha", human["alpha"], low=0.0)
+        for name in ("human_gamma", "human_gae_lambda"):
+            if human[name] is not None:
+                human[name] = checks.finite_number(name, human[name], low=0.0, high=1.0)
+        human["human_learning_rate"] = checks.finite_number(
+            "human_learning_rate", human["human_learning_rate"], low=0.0, low_open=True
+        )
+        dual_clip = human["dual_clip"]
+        if dual_clip is not None and checks.finite_number("dual_clip", dual_clip) <= 1.0:
+            raise ValueError(f"dual_clip must be > 1 (the paper uses 3) or None, got {dual_clip!r}")
+        if human["goal_weights"] is not None:
+            human["goal_weights"] = checks.finite_vector("goal_weights", human["goal_weights"])
+        return human
+
+    def _init_human_side(
+        self,
+        alpha: float,
+        human_advantage: str,
+        n_human_goals: int | None,
+        goal_weights: np.ndarray | None,
+        human_gamma: float | None,
+        human_gae_lambda: float | None,
+        human_learning_rate: float,
+        human_n_epochs: int | None,
+        human_batch_size: int | None,
+        human_max_grad_norm: float,
+        human_net_arch: list[int] | None,
+        gain_net_arch: list[int] | None,
+        primitive_value_timesteps: int,
+        primitive_value_epochs: int | None,
+        warm_start_human_critic: bool,
+        dual_clip: float | None,
+    ) -> None:
+        """Set the human hyperparameters (after the base algorithm's ``__init__``, before ``_setup_model``)."""
+        self.alpha = float(alpha)
+        self.human_advantage = human_advantage
+        self.n_human_goals = self._infer_n_human_goals(n_human_goals, goal_weights)
+        weights = np.ones(self.n_human_goals) if goal_weights is None else goal_weights
+        if weights.shape != (self.n_human_goals,):
+            raise ValueError(f"goal_weights must have one weight per human goal ({self.n_human_goals}), got {goal_weights}")
+        self.goal_weights = weights.astype(np.float32)
+        self.human_gamma = self.gamma if human_gamma is None else human_gamma
+        self.human_gae_lambda = self.gae_lambda if human_gae_lambda is None else human_gae_lambda
+        self.human_learning_rate = human_learning_rate
+        self.human_n_epochs = self.n_epochs if human_n_epochs is None else human_n_epochs
+        self.human_batch_size = self.batch_size if human_batch_size is None else human_batch_size
+        self.human_max_grad_norm = human_max_grad_norm
+        self.human_net_arch = human_net_arch
+        self.gain_net_arch = gain_net_arch
+        self.primitive_value_timesteps = primitive_value_timesteps
+        self.primitive_value_epochs = self.n_epochs if primitive_value_epochs is None else primitive_value_epochs
+        self.warm_start_human_critic = warm_start_human_critic
+        self.dual_clip = dual_clip
+        # Stage bookkeeping, saved with the model.
+        self.stage = "enhance"  # "primitive" while Stage I runs
+        self.primitive_value_fitted = False
+        self.primitive_value_explained_variance = float("nan")
+        self.from_pretrained_agent = False
+        # beta is the env's (the partner embedding draws agent-only episodes); recorded to be saved with the model.
+        self.beta = self._read_env_attr("beta")
+
+    # ------------------------------------------------------------------ construction from a pretrained agent
+
+    @classmethod
+    def from_pretrained(
+        cls: type[SelfHumanSide],
+        pretrained: "OnPolicyAlgorithm | str | os.PathLike[str]",
+        env: GymEnv,
+        allow_pickle: bool = False,
+        **kwargs: Any,
+    ) -> SelfHumanSide:
+        """
+        Start from a self-centred agent ``pi_0`` (a PPO model for RLHG, a RecurrentPPO model for RecurrentRLHG): its
+        actor-critic and its optimiser state are copied exactly.
+
+        The pretrained agent's PPO hyperparameters and ``policy_kwargs`` are the defaults; ``kwargs``
+        override them. If ``env`` observes extra trailing inputs the agent never saw (the task-gate
+        flag), the input layers are widened with zero weights, so the new policy computes exactly
+        what ``pi_0`` did. ``learn`` runs Stage I first (``primitive_value_timesteps``).
+
+        A zip is read without unpickling anything (:mod:`sb3_rlhg.files`): hyperparameters that
+        exist only as a pickle (a custom schedule, ``policy_kwargs`` with classes) must then be passed.
+        An RLHG or HRE zip works too: its actor-critic is taken, its human value module is not.
+
+        :param pretrained: a model of ``pretrained_algorithm``, or the path of its zip
+        :param env: the environment to train on (with the human partner)
+        :param allow_pickle: load a zip with SB3's ``load``, which unpickles its data: only for files you trust
+        :param kwargs: RLHG and PPO hyperparameters
+        """
+        base = cls.pretrained_algorithm
+        if isinstance(pretrained, (str, os.PathLike)):
+            if allow_pickle:
+                pretrained = base.load(pretrained, device="cpu")
+            else:
+                return cls._from_pretrained_zip(files.read_model_zip(pretrained), env, kwargs)
+        if not isinstance(pretrained, base):
+            raise TypeError(
+                f"pretrained must be a {base.__name__} model or the path of its zip, got {type(pretrained).__name__}"
+            )
+        defaults = {name: getattr(pretrained, name) for name in PPO_HYPERPARAMETERS}
+        model = cls(pretrained.policy_class, env, **{**defaults, **kwargs})
+        check_spaces(pretrained.observation_space, pretrained.action_space, model)
+        optimizer_state = pretrained.policy.optimizer.state_dict()
+        model._check_pretrained_policy(pretrained.policy.state_dict(), "the pretrained agent")
+        copy_pretrained_policy(model, pretrained.policy.state_dict(), pretrained.observation_space, optimizer_state)
+        return model
+
+    @classmethod
+    def _from_pretrained_zip(cls: type[SelfHumanSide], model_zip: files.ModelZip, env: GymEnv, kwargs: dict) -> SelfHumanSide:
+        defaults = hyperparameters_from_zip(model_zip, kwargs)
+        policy_class = kwargs.pop("policy", None) or model_zip.policy_class() or cls.default_policy_class
+        model = cls(policy_class, env, **{**defaults, **kwargs})
+        observation_space = model_zip.space("observation_space")
+        check_spaces(observation_space, model_zip.space("action_space"), model, bounds_known=False)
+        optimizer_state = model_zip.params.get("policy.optimizer")
+        model._check_pretrained_policy(model_zip.params["policy"], str(model_zip.path))
+        copy_pretrained_policy(model, model_zip.params["policy"], observation_space, optimizer_state, source=model_zip.path)
+        return model
+
+    def _check_pretrained_policy(self, state: dict[str, th.Tensor], source: str) -> None:
+        """A hook for what ``copy_pretrained_policy``'s shape check cannot name (the recurrent algorithms check the LSTM)."""
+
+    @property
+    def stage_one_pending(self) -> bool:
+        """Whether ``learn`` will run Stage I first (a model from ``from_pretrained`` whose ``V_phi`` is not fitted yet)."""
+        return (
+            self._uses_gain()
+            and not self.primitive_value_fitted
+            and self.from_pretrained_agent
+            and self.primitive_value_timesteps > 0
+        )
+
+    def _stage_one_before_learn(self, progress_bar: bool) -> None:
+        """``learn``'s start: Stage I if it is pending; an error if a gain mode has no ``V_phi`` and cannot fit one."""
+        if self._uses_gain() and not self.primitive_value_fitted:
+            if not (self.from_pretrained_agent and self.primitive_value_timesteps > 0):
+                name = type(self).__name__
+                raise RuntimeError(
+                    f"human_advantage={self.human_advantage!r} needs a fitted primitive value V_phi (Stage I). "
+                    f"Build the model with {name}.from_pretrained(model_or_zip, env, primitive_value_timesteps=N) "
+                    "so that learn() runs Stage I first, or call model.estimate_primitive_value(N) before learn(); "
+                    "human_advantage='hre' (the HRE baseline) needs no Stage I."
+                )
+            self.estimate_primitive_value(self.primitive_value_timesteps, progress_bar=progress_bar)
 
     def _read_env_attr(self, name: str) -> Any:
         """An attribute of the (first) training env, or ``None`` when there is no env or it has none."""

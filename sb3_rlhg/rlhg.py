@@ -1,6 +1,5 @@
 """RLHG: PPO with a human-centred advantage (Gao et al., ICLR 2024). The equations live in ``sb3_rlhg.gain``."""
 
-import os
 from collections.abc import Sequence
 from typing import Any, ClassVar, TypeVar
 
@@ -16,10 +15,9 @@ from stable_baselines3.common.utils import explained_variance, obs_as_tensor
 from stable_baselines3.common.vec_env import VecEnv
 from torch.nn import functional as F
 
-from sb3_rlhg import checks, files, gain
+from sb3_rlhg import checks, gain
 from sb3_rlhg.buffers import RLHGRolloutBuffer
 from sb3_rlhg.human_side import HumanSide
-from sb3_rlhg.pretrained import PPO_HYPERPARAMETERS, check_spaces, copy_pretrained_policy, hyperparameters_from_zip
 
 SelfRLHG = TypeVar("SelfRLHG", bound="RLHG")
 
@@ -86,6 +84,7 @@ class RLHG(HumanSide, PPO):
         "MultiInputPolicy": MultiInputActorCriticPolicy,
     }
     rollout_buffer: RLHGRolloutBuffer
+    pretrained_algorithm = PPO
 
     def __init__(
         self,
@@ -123,19 +122,25 @@ class RLHG(HumanSide, PPO):
         _init_setup_model: bool = True,
         **kwargs: Any,
     ):
-        if human_advantage not in gain.HUMAN_ADVANTAGES:
-            raise ValueError(f"human_advantage={human_advantage!r} is not one of {gain.HUMAN_ADVANTAGES}")
         # Checked before anything is built: a NaN here would silently turn every policy weight into NaN.
-        alpha = checks.finite_number("alpha", alpha, low=0.0)
-        human_gamma = None if human_gamma is None else checks.finite_number("human_gamma", human_gamma, low=0.0, high=1.0)
-        human_gae_lambda = (
-            None if human_gae_lambda is None else checks.finite_number("human_gae_lambda", human_gae_lambda, low=0.0, high=1.0)
+        human = self._checked_human_kwargs(
+            alpha=alpha,
+            human_advantage=human_advantage,
+            n_human_goals=n_human_goals,
+            goal_weights=goal_weights,
+            human_gamma=human_gamma,
+            human_gae_lambda=human_gae_lambda,
+            human_learning_rate=human_learning_rate,
+            human_n_epochs=human_n_epochs,
+            human_batch_size=human_batch_size,
+            human_max_grad_norm=human_max_grad_norm,
+            human_net_arch=human_net_arch,
+            gain_net_arch=gain_net_arch,
+            primitive_value_timesteps=primitive_value_timesteps,
+            primitive_value_epochs=primitive_value_epochs,
+            warm_start_human_critic=warm_start_human_critic,
+            dual_clip=dual_clip,
         )
-        human_learning_rate = checks.finite_number("human_learning_rate", human_learning_rate, low=0.0, low_open=True)
-        if dual_clip is not None and checks.finite_number("dual_clip", dual_clip) <= 1.0:
-            raise ValueError(f"dual_clip must be > 1 (the paper uses 3) or None, got {dual_clip!r}")
-        if goal_weights is not None:
-            goal_weights = checks.finite_vector("goal_weights", goal_weights)
         super().__init__(
             policy,
             env,
@@ -155,32 +160,7 @@ class RLHG(HumanSide, PPO):
             _init_setup_model=False,
             **kwargs,
         )
-        self.alpha = float(alpha)
-        self.human_advantage = human_advantage
-        self.n_human_goals = self._infer_n_human_goals(n_human_goals, goal_weights)
-        weights = np.ones(self.n_human_goals) if goal_weights is None else goal_weights
-        if weights.shape != (self.n_human_goals,):
-            raise ValueError(f"goal_weights must have one weight per human goal ({self.n_human_goals}), got {goal_weights}")
-        self.goal_weights = weights.astype(np.float32)
-        self.human_gamma = gamma if human_gamma is None else human_gamma
-        self.human_gae_lambda = gae_lambda if human_gae_lambda is None else human_gae_lambda
-        self.human_learning_rate = human_learning_rate
-        self.human_n_epochs = n_epochs if human_n_epochs is None else human_n_epochs
-        self.human_batch_size = batch_size if human_batch_size is None else human_batch_size
-        self.human_max_grad_norm = human_max_grad_norm
-        self.human_net_arch = human_net_arch
-        self.gain_net_arch = gain_net_arch
-        self.primitive_value_timesteps = primitive_value_timesteps
-        self.primitive_value_epochs = n_epochs if primitive_value_epochs is None else primitive_value_epochs
-        self.warm_start_human_critic = warm_start_human_critic
-        self.dual_clip = dual_clip
-        # Stage bookkeeping, saved with the model.
-        self.stage = "enhance"  # "primitive" while Stage I runs
-        self.primitive_value_fitted = False
-        self.primitive_value_explained_variance = float("nan")
-        self.from_pretrained_agent = False
-        # beta is the env's (the partner embedding draws agent-only episodes); recorded to be saved with the model.
-        self.beta = self._read_env_attr("beta")
+        self._init_human_side(**human)
         if _init_setup_model:
             self._setup_model()
 
@@ -194,58 +174,6 @@ class RLHG(HumanSide, PPO):
         }
         super()._setup_model()
         self._setup_human_side()
-
-    # ------------------------------------------------------------------ construction from a pretrained agent
-
-    @classmethod
-    def from_pretrained(
-        cls: type[SelfRLHG],
-        pretrained: "PPO | str | os.PathLike[str]",
-        env: GymEnv,
-        allow_pickle: bool = False,
-        **kwargs: Any,
-    ) -> SelfRLHG:
-        """
-        Start RLHG from a self-centred agent ``pi_0``: its actor-critic and its optimiser state are copied exactly.
-
-        The pretrained agent's PPO hyperparameters and ``policy_kwargs`` are the defaults; ``kwargs``
-        override them. If ``env`` observes extra trailing inputs the agent never saw (the task-gate
-        flag), the input layers are widened with zero weights, so the new policy computes exactly
-        what ``pi_0`` did. ``learn`` runs Stage I first (``primitive_value_timesteps``).
-
-        A zip is read without unpickling anything (:mod:`sb3_rlhg.files`): hyperparameters that
-        exist only as a pickle (a custom schedule, ``policy_kwargs`` with classes) must then be passed.
-        An RLHG or HRE zip works too: its actor-critic is taken, its human value module is not.
-
-        :param pretrained: a PPO model, or the path of its zip
-        :param env: the environment to train on (with the human partner)
-        :param allow_pickle: load a zip with SB3's ``PPO.load``, which unpickles its data: only for files you trust
-        :param kwargs: RLHG and PPO hyperparameters
-        """
-        if isinstance(pretrained, (str, os.PathLike)):
-            if allow_pickle:
-                pretrained = PPO.load(pretrained, device="cpu")
-            else:
-                return cls._from_pretrained_zip(files.read_model_zip(pretrained), env, kwargs)
-        if not isinstance(pretrained, PPO):
-            raise TypeError(f"pretrained must be a PPO model or the path of its zip, got {type(pretrained).__name__}")
-        defaults = {name: getattr(pretrained, name) for name in PPO_HYPERPARAMETERS}
-        model = cls(pretrained.policy_class, env, **{**defaults, **kwargs})
-        check_spaces(pretrained.observation_space, pretrained.action_space, model)
-        optimizer_state = pretrained.policy.optimizer.state_dict()
-        copy_pretrained_policy(model, pretrained.policy.state_dict(), pretrained.observation_space, optimizer_state)
-        return model
-
-    @classmethod
-    def _from_pretrained_zip(cls: type[SelfRLHG], model_zip: files.ModelZip, env: GymEnv, kwargs: dict) -> SelfRLHG:
-        defaults = hyperparameters_from_zip(model_zip, kwargs)
-        policy_class = kwargs.pop("policy", None) or model_zip.policy_class() or ActorCriticPolicy
-        model = cls(policy_class, env, **{**defaults, **kwargs})
-        observation_space = model_zip.space("observation_space")
-        check_spaces(observation_space, model_zip.space("action_space"), model, bounds_known=False)
-        optimizer_state = model_zip.params.get("policy.optimizer")
-        copy_pretrained_policy(model, model_zip.params["policy"], observation_space, optimizer_state, source=model_zip.path)
-        return model
 
     # ------------------------------------------------------------------ rollouts
 
@@ -439,16 +367,6 @@ class RLHG(HumanSide, PPO):
 
         self._finish_human_fit(fit_human_in_loop)
 
-    @property
-    def stage_one_pending(self) -> bool:
-        """Whether ``learn`` will run Stage I first (a model from ``from_pretrained`` whose ``V_phi`` is not fitted yet)."""
-        return (
-            self._uses_gain()
-            and not self.primitive_value_fitted
-            and self.from_pretrained_agent
-            and self.primitive_value_timesteps > 0
-        )
-
     def learn(
         self: SelfRLHG,
         total_timesteps: int,
@@ -458,15 +376,7 @@ class RLHG(HumanSide, PPO):
         reset_num_timesteps: bool = True,
         progress_bar: bool = False,
     ) -> SelfRLHG:
-        if self._uses_gain() and not self.primitive_value_fitted:
-            if not (self.from_pretrained_agent and self.primitive_value_timesteps > 0):
-                raise RuntimeError(
-                    f"human_advantage={self.human_advantage!r} needs a fitted primitive value V_phi (Stage I). "
-                    "Build the model with RLHG.from_pretrained(ppo_model_or_zip, env, primitive_value_timesteps=N) "
-                    "so that learn() runs Stage I first, or call model.estimate_primitive_value(N) before learn(); "
-                    "human_advantage='hre' (the HRE baseline) needs no Stage I."
-                )
-            self.estimate_primitive_value(self.primitive_value_timesteps, progress_bar=progress_bar)
+        self._stage_one_before_learn(progress_bar)
         return super().learn(
             total_timesteps=total_timesteps,
             callback=callback,
