@@ -29,7 +29,8 @@ def evaluate_human_gain(
     Play ``n_eval_episodes`` episodes and return the task and human return of each.
 
     Episodes are split evenly over the env copies (as SB3's ``evaluate_policy`` does) so that the
-    short ones do not crowd out the long ones. Works for any SB3 model, so stock PPO is evaluated the same way.
+    short ones do not crowd out the long ones. Works for any SB3 model, so stock PPO is evaluated the same way,
+    and for recurrent ones (RecurrentPPO, RecurrentRLHG), whose LSTM states are carried and reset per episode.
 
     :param model: the agent
     :param env: a VecEnv whose infos carry ``human_reward`` (see the env contract)
@@ -54,9 +55,12 @@ def evaluate_human_gain(
 
         bar = tqdm(total=n_eval_episodes, desc=progress_bar if isinstance(progress_bar, str) else "evaluation", unit="episode")
     obs = env.reset()
+    # recurrent policies carry their LSTM states, reset where an episode starts (feed-forward ones ignore both)
+    states, episode_starts = None, np.ones(n_envs, dtype=bool)
     while (counts < targets).any():
-        actions, _ = model.predict(obs, deterministic=deterministic)  # type: ignore[arg-type]
+        actions, states = model.predict(obs, state=states, episode_start=episode_starts, deterministic=deterministic)  # type: ignore[arg-type]
         obs, rewards, dones, infos = env.step(actions)
+        episode_starts = dones
         for idx, info in enumerate(infos):
             if "human_reward" not in info:
                 raise KeyError("evaluate_human_gain needs info['human_reward'] on every step (see the env contract)")

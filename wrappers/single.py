@@ -29,6 +29,9 @@ class SingleAIEnv(gym.Env):
     :param human_seat: the human's seat (default: the game's)
     :param task_gate: append the human-present flag to the observation (default: ``beta < 1``)
     :param render_mode: the game's render mode (``None``, ``"rgb_array"``, ``"human"``)
+    :param observe_every: a partially observable view when > 1: the AI sees the game every ``observe_every``-th step
+        (the first of each episode included) and zeros in between, with a last input that is 1 on the steps it sees
+        (``rlhg/TagFlicker-v0``: a game where memory matters)
     :param game_kwargs: game settings, e.g. ``max_cycles`` (see :mod:`wrappers.games`)
     """
 
@@ -43,8 +46,11 @@ class SingleAIEnv(gym.Env):
         human_seat: str | None = None,
         task_gate: bool | None = None,
         render_mode: str | None = None,
+        observe_every: int = 1,
         **game_kwargs: Any,
     ) -> None:
+        if not isinstance(observe_every, (int, np.integer)) or observe_every < 1:
+            raise ValueError(f"observe_every={observe_every!r}: expected a whole number >= 1 (1: the full view)")
         self.embedded: PartnerEmbeddedEnv = embed_partner(
             game,
             partner,
@@ -62,6 +68,14 @@ class SingleAIEnv(gym.Env):
             )
         self.seat = self.embedded.possible_agents[0]
         self.observation_space = self.embedded.observation_space(self.seat)
+        self.observe_every = int(observe_every)
+        if self.observe_every > 1:
+            if self.embedded.task_gate:
+                raise ValueError("observe_every > 1 would blank the task-gate flag: use it with beta=1 and no task_gate")
+            low = np.append(self.observation_space.low, np.float32(0.0))
+            high = np.append(self.observation_space.high, np.float32(1.0))
+            self.observation_space = gym.spaces.Box(low, high, dtype=np.float32)
+        self._steps = 0
         self.action_space = self.embedded.action_space(self.seat)
         self.render_mode = render_mode
         self.metadata = {
@@ -91,13 +105,23 @@ class SingleAIEnv(gym.Env):
         """Reset; ``seed`` makes the episode sequence reproducible."""
         super().reset(seed=seed)
         obs, infos = self.embedded.reset(seed=seed, options=options)
-        self._last_obs = obs[self.seat]
+        self._steps = 0
+        self._last_obs = self._observe(obs[self.seat])
         return self._last_obs, infos[self.seat]
+
+    def _observe(self, obs: np.ndarray) -> np.ndarray:
+        """The AI's view: all of it, or (``observe_every > 1``) every k-th step, with the seen-now flag."""
+        if self.observe_every == 1:
+            return obs
+        seen = self._steps % self.observe_every == 0
+        return np.append(obs if seen else np.zeros_like(obs), np.float32(seen)).astype(np.float32)
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """Step the AI seat."""
         obs, rewards, terms, truncs, infos = self.embedded.step({self.seat: int(action)})
-        self._last_obs = obs.get(self.seat, self._last_obs)
+        self._steps += 1
+        if self.seat in obs:
+            self._last_obs = self._observe(obs[self.seat])
         # a KAZ game over is a termination even when it coincides with the time limit
         terminated = bool(terms.get(self.seat, True))
         truncated = bool(truncs.get(self.seat, False)) and not terminated

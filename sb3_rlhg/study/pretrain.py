@@ -63,9 +63,11 @@ def plot_curve(timesteps: np.ndarray, returns: np.ndarray, check: dict, path: pa
     plt.close(fig)
 
 
-def _zoo_cmd(env_id: str, steps: int, folder: pathlib.Path, seed: int, eval_freq: int, eval_episodes: int) -> list:
-    conf = str(STUDY_CONFIGS / "ppo.yml")
-    cmd = [sys.executable, "-m", "sb3_rlhg.train", "--algo", "ppo", "--env", env_id, "-conf", conf]
+def _zoo_cmd(
+    env_id: str, steps: int, folder: pathlib.Path, seed: int, eval_freq: int, eval_episodes: int, algo: str = "ppo"
+) -> list:
+    conf = str(STUDY_CONFIGS / f"{algo}.yml")
+    cmd = [sys.executable, "-m", "sb3_rlhg.train", "--algo", algo, "--env", env_id, "-conf", conf]
     cmd += ["-n", str(steps), "-f", str(folder), "--seed", str(seed), "--num-threads", "1"]
     return cmd + ["--eval-freq", str(eval_freq), "--eval-episodes", str(eval_episodes), "--n-eval-envs", "4"]
 
@@ -86,38 +88,41 @@ def pretrain(
     seed: int = 0,
     force: bool = False,
     extend: int = 0,
+    algo: str = "ppo",
 ) -> dict:
     """Train ``game``'s pi_0 (or reuse a finished run in ``out``), optionally continue it for ``extend`` more steps,
-    check the plateau on the whole curve, commit the final zip and its curve."""
+    check the plateau on the whole curve, commit the final zip and its curve. ``algo="ppo_lstm"``: the LSTM pi_0
+    (RecurrentPPO), committed beside the feed-forward one with the suffix ``-lstm``."""
     env_id = GAMES[game]["env"]
     name = env_id.replace("/", "-")
-    folder = out / game
-    final = folder / "ppo" / f"{name}_1" / f"{name}.zip"
+    label = game if algo == "ppo" else f"{game}-lstm"
+    folder = out / label
+    final = folder / algo / f"{name}_1" / f"{name}.zip"
     if not final.exists():
         if folder.exists():
             shutil.rmtree(folder)
-        _run(_zoo_cmd(env_id, steps, folder, seed, eval_freq, eval_episodes), folder, f"{game} pi_0")
+        _run(_zoo_cmd(env_id, steps, folder, seed, eval_freq, eval_episodes, algo), folder, f"{label} pi_0")
     segments = [final]
     if extend:
         more = folder / f"extend_{extend}"
-        extended = more / "ppo" / f"{name}_1" / f"{name}.zip"
+        extended = more / algo / f"{name}_1" / f"{name}.zip"
         if not extended.exists():
             if more.exists():
                 shutil.rmtree(more)
-            cmd = _zoo_cmd(env_id, extend, more, seed + 1, eval_freq, eval_episodes) + ["-i", str(final)]
-            _run(cmd, more, f"{game} pi_0, {extend} more steps")
+            cmd = _zoo_cmd(env_id, extend, more, seed + 1, eval_freq, eval_episodes, algo) + ["-i", str(final)]
+            _run(cmd, more, f"{label} pi_0, {extend} more steps")
         segments.append(extended)
     timesteps, returns = _curve(segments)
     check = plateau(timesteps, returns.mean(axis=1))
-    record = {"game": game, "env": env_id, "steps": int(timesteps[-1]), "seed": seed, "plateau": check}
+    record = {"game": game, "env": env_id, "algo": algo, "steps": int(timesteps[-1]), "seed": seed, "plateau": check}
     if extend:
         record["extended_by"] = extend
     record["curve"] = {"timesteps": timesteps.tolist(), "task_mean": returns.mean(axis=1).tolist()}
-    plot_curve(timesteps, returns, check, ROOT / "docs" / f"pi0_{game}.png", f"{game} pi_0")
+    plot_curve(timesteps, returns, check, ROOT / "docs" / f"pi0_{label}.png", f"{label} pi_0")
     if not check["plateaued"] and not force:
         raise RuntimeError(f"{game}'s pi_0 has not plateaued ({check}): train longer (--steps, --extend) or --force")
     PRETRAINED_DIR.mkdir(parents=True, exist_ok=True)
-    target = pretrained_zip(game)
+    target = pretrained_zip(game, algo)
     with atomic_open(target, "wb") as file:  # a reader never sees half a zip
         file.write(segments[-1].read_bytes())
     write_json_atomic(target.with_suffix(".json"), record)
@@ -148,7 +153,10 @@ def main() -> None:
     parser.add_argument("--out", type=pathlib.Path, default=ROOT / "runs" / "pretrain")
     parser.add_argument("--extend", type=int, default=0, help="continue the finished run for this many more steps")
     parser.add_argument("--force", action="store_true", help="commit the zip even if the curve has not plateaued")
+    parser.add_argument("--algo", choices=["ppo", "ppo_lstm"], default="ppo", help="ppo_lstm: the LSTM pi_0 (RecurrentPPO)")
     args = parser.parse_args()
-    record = pretrain(args.game, args.steps, args.out, args.eval_freq, args.eval_episodes, args.seed, args.force, args.extend)
+    record = pretrain(
+        args.game, args.steps, args.out, args.eval_freq, args.eval_episodes, args.seed, args.force, args.extend, args.algo
+    )
     print(json.dumps(record["plateau"], indent=2))
-    print(f"wrote {pretrained_zip(args.game)} and its curve (docs/pi0_{args.game}.png)")
+    print(f"wrote {pretrained_zip(args.game, args.algo)} and its curve (docs/pi0_*.png)")

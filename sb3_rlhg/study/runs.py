@@ -51,6 +51,8 @@ GAMES = {
         "headline": "novice",
     },
     "Tag": {"env": "rlhg/Tag-v0", **SCRIPTED, "headline": "novice"},
+    # the memory study's partially observable Tag (sb3_rlhg.study.memory), with the training partner
+    "TagFlicker": {"env": "rlhg/TagFlicker-v0", "eval": {"novice": {"partner": "novice"}}, "headline": "novice"},
     "Overcooked-cramped_room": _overcooked("cramped_room"),
     "Overcooked-coordination_ring": _overcooked("coordination_ring"),
 }
@@ -170,11 +172,11 @@ def command(run: Run, out: pathlib.Path, scale: float) -> list[str]:
     cmd += ["--eval-freq", "-1", "--progress"] if sys.stdout.isatty() else ["--eval-freq", "-1"]
     params = dict(run.params)
     pretrained = run.pretrained or final_zip(Run(run.game, run.seed, "ppo_pretrained", "ppo"), out)
-    if run.start_from_pretrained and run.algo == "ppo":
+    if run.start_from_pretrained and run.algo in ("ppo", "ppo_lstm"):
         cmd += ["-i", str(pretrained)]
     elif run.start_from_pretrained:
         params["pretrained_agent"] = str(pretrained)
-        if run.algo == "rlhg":
+        if run.algo in ("rlhg", "rlhg_lstm"):
             params["primitive_value_timesteps"] = max(int(budgets(run.game)["stage1"] * scale), 1)
     if params:
         cmd += ["-params", *[f"{key}:{_cli_value(value)}" for key, value in params.items()]]
@@ -242,22 +244,24 @@ def evaluate_zip(
     eval_seed: int,
     path: pathlib.Path,
 ) -> dict:
-    """Evaluate the ``algo`` (``ppo``, ``hre``, ``rlhg``) agent in ``zip_path`` and write the per-episode returns to
-    ``path`` (atomically); if ``path`` exists, read it instead. The agent samples its actions from a torch RNG
-    seeded with ``eval_seed``, so a rerun gives the same episodes."""
+    """Evaluate the ``algo`` (``ppo``, ``hre``, ``rlhg`` or their ``_lstm`` versions) agent in ``zip_path`` and write
+    the per-episode returns to ``path`` (atomically); if ``path`` exists, read it instead. The agent samples its
+    actions from a torch RNG seeded with ``eval_seed``, so a rerun gives the same episodes."""
     if path.exists():
         return json.loads(path.read_text())
     import gymnasium as gym
     import torch as th
+    from sb3_contrib import RecurrentPPO
     from stable_baselines3 import PPO
     from stable_baselines3.common.env_util import make_vec_env
 
     import wrappers  # noqa: F401  (registers the ids)
-    from sb3_rlhg import HRE, RLHG
+    from sb3_rlhg import HRE, RLHG, RecurrentHRE, RecurrentRLHG
     from sb3_rlhg.evaluation import evaluate_human_gain
     from sb3_rlhg.zoo import resolve_partners
 
-    model = {"ppo": PPO, "hre": HRE, "rlhg": RLHG}[algo].load(zip_path, device="cpu")
+    algorithms = {"ppo": PPO, "hre": HRE, "rlhg": RLHG, "ppo_lstm": RecurrentPPO, "hre_lstm": RecurrentHRE}
+    model = {**algorithms, "rlhg_lstm": RecurrentRLHG}[algo].load(zip_path, device="cpu")
     env_id = GAMES[game]["env"]
     env_kwargs = resolve_partners(eval_partners(game)[partner])
     probe = gym.make(env_id, **env_kwargs)

@@ -34,9 +34,10 @@ FIRST_STUDY_SUMMARY = ROOT / "results" / "summary_study1.json"
 EVAL_SEED = 90_000
 
 
-def pretrained_zip(game: str) -> pathlib.Path:
-    """The committed pi_0 of ``game``."""
-    return PRETRAINED_DIR / f"{GAMES[game]['env'].replace('/', '-')}.zip"
+def pretrained_zip(game: str, algo: str = "ppo") -> pathlib.Path:
+    """The committed pi_0 of ``game`` (``algo="ppo_lstm"``: its LSTM pi_0, the same name with ``-lstm``)."""
+    suffix = "" if algo == "ppo" else "-" + algo.removeprefix("ppo_")
+    return PRETRAINED_DIR / f"{GAMES[game]['env'].replace('/', '-')}{suffix}.zip"
 
 
 def frontier_runs(

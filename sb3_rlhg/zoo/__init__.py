@@ -40,6 +40,7 @@ from rl_zoo3.hyperparams_opt import HYPERPARAMS_CONVERTER, HYPERPARAMS_SAMPLER
 from rl_zoo3.utils import ALGOS
 
 import wrappers  # noqa: F401  (registers rlhg/KAZ-v0, rlhg/Tag-v0, rlhg/Spread-v0, rlhg/Overcooked-*)
+from sb3_rlhg.recurrent import RecurrentHRE, RecurrentRLHG
 from sb3_rlhg.rlhg import HRE, RLHG
 from sb3_rlhg.zoo.callbacks import HumanReturnPrinter
 from sb3_rlhg.zoo.manager import (
@@ -64,12 +65,15 @@ from sb3_rlhg.zoo.team import (
 
 def register() -> None:
     """Add RLHG/HRE to rl-zoo3's algorithm, sampler and converter tables and register the team game ids (idempotent)."""
-    ALGOS.setdefault("rlhg", RLHG)
-    ALGOS.setdefault("hre", HRE)
-    HYPERPARAMS_SAMPLER.setdefault("rlhg", sample_rlhg_params)
-    HYPERPARAMS_SAMPLER.setdefault("hre", sample_hre_params)
-    HYPERPARAMS_CONVERTER.setdefault("rlhg", convert_rlhg_params)
-    HYPERPARAMS_CONVERTER.setdefault("hre", convert_rlhg_params)
+    for name, algo, sampler in (
+        ("rlhg", RLHG, sample_rlhg_params),
+        ("hre", HRE, sample_hre_params),
+        ("rlhg_lstm", RecurrentRLHG, sample_rlhg_params),
+        ("hre_lstm", RecurrentHRE, sample_hre_params),
+    ):
+        ALGOS.setdefault(name, algo)
+        HYPERPARAMS_SAMPLER.setdefault(name, sampler)
+        HYPERPARAMS_CONVERTER.setdefault(name, convert_rlhg_params)
     for env_id, settings in TEAM_ENV_IDS.items():
         if env_id not in gym.registry:
             # rl-zoo3 checks that --env is registered; the settings live in the spec's kwargs.

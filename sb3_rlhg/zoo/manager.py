@@ -22,6 +22,8 @@ from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
 import wrappers  # noqa: F401  (registers rlhg/KAZ-v0, rlhg/Tag-v0, rlhg/Spread-v0)
 from sb3_rlhg.callbacks import HumanReturnCallback
+from sb3_rlhg.human_side import HumanSide
+from sb3_rlhg.recurrent import RecurrentHRE
 from sb3_rlhg.rlhg import HRE, RLHG
 from sb3_rlhg.zoo.callbacks import HumanEvalCallback, monitor_files_in
 from sb3_rlhg.zoo.team import _trial_env, is_team_env, make_team_vec_env, resolve_partners, team_n_seats
@@ -157,7 +159,7 @@ class RLHGExperimentManager(ExperimentManager):
             )
         hyperparams, env_wrapper, callbacks, vec_env_wrapper = super()._preprocess_hyperparams(hyperparams)
         algo_class = ALGOS[self.algo]
-        self._is_rlhg = issubclass(algo_class, RLHG)
+        self._is_rlhg = issubclass(algo_class, HumanSide)  # RLHG, HRE and their recurrent versions
         allowed = _constructor_parameters(algo_class)
         for key in hyperparams:
             if key not in allowed:
@@ -178,10 +180,10 @@ class RLHGExperimentManager(ExperimentManager):
             self.pretrained_agent = self.trained_agent
             self._from_pretrained = True
         elif (
-            issubclass(algo_class, RLHG)
+            self._is_rlhg
             and hyperparams.get("human_advantage", "gain") != "hre"
             and not self.continue_training
-            and not issubclass(algo_class, HRE)
+            and not issubclass(algo_class, (HRE, RecurrentHRE))
         ):
             raise ValueError(
                 f"--algo {self.algo} with human_advantage={hyperparams.get('human_advantage', 'gain')!r} needs a fitted "
@@ -196,9 +198,9 @@ class RLHGExperimentManager(ExperimentManager):
 
     def _check_pretrained_agent(self, algo_class: type) -> None:
         assert self.pretrained_agent is not None
-        if not issubclass(algo_class, RLHG):
+        if not issubclass(algo_class, HumanSide):
             raise ValueError(
-                f"pretrained_agent ({self.config}) is for --algo rlhg/hre (RLHG.from_pretrained); "
+                f"pretrained_agent ({self.config}) is for --algo rlhg/hre/rlhg_lstm/hre_lstm (RLHG.from_pretrained); "
                 f"{algo_class.__name__} cannot use it: use -i/--trained-agent to continue training a {algo_class.__name__} zip"
             )
         if not os.path.isfile(self.pretrained_agent):
@@ -255,7 +257,7 @@ class RLHGExperimentManager(ExperimentManager):
         logger = configure_logger(self.verbose, self.tensorboard_log, type(model).__name__)
         logger.output_formats.append(CSVOutputFormat(os.path.join(self.save_path, "progress.csv")))
         model.set_logger(logger)
-        if not isinstance(model, RLHG):
+        if not isinstance(model, HumanSide):
             self.callbacks.append(HumanReturnCallback())
         elif model.stage_one_pending:
             # Stage I's episodes go to stage1/*.monitor.csv, so that rl-zoo3's plot_train (which globs the run's

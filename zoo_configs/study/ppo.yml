@@ -51,3 +51,15 @@ rlhg/Overcooked-coordination_ring-v0:
   env_kwargs:
     partner: bc  # the layout's committed BC clone (wrappers/overcooked/models), sampling its actions
     reward_shaping: 1.0
+# The memory study (sb3_rlhg.study.memory): Tag seen every 3rd step; the feed-forward pi_0 (ppo_lstm.yml: the LSTM one)
+rlhg/TagFlicker-v0:
+  n_envs: 4
+  n_timesteps: 400000
+  policy: MlpPolicy
+  n_steps: 512
+  batch_size: 256
+  n_epochs: 4
+  ent_coef: 0.01
+  learning_rate: 0.0003
+  env_kwargs:
+    partner: novice

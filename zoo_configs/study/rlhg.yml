@@ -76,3 +76,21 @@ rlhg/Overcooked-coordination_ring-v0:
     partner: bc  # the layout's committed BC clone (wrappers/overcooked/models), sampling its actions
     reward_shaping: 1.0
     filler: bc
+# The memory study (sb3_rlhg.study.memory): Tag seen every 3rd step, always with the human (the flicker blanks the gate)
+rlhg/TagFlicker-v0:
+  n_envs: 4
+  n_timesteps: 60000
+  policy: MlpPolicy
+  primitive_value_timesteps: 30000
+  primitive_value_epochs: 10
+  human_advantage: gain
+  alpha: 2.0
+  beta: 1.0
+  n_steps: 512
+  batch_size: 256
+  n_epochs: 4
+  ent_coef: 0.01
+  learning_rate: 0.0003
+  human_learning_rate: 0.001
+  env_kwargs:
+    partner: novice
