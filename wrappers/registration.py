@@ -83,7 +83,7 @@ def game_from_env(env: ParallelEnv, **kwargs: Any) -> Game:
 ENV_IDS: dict[str, dict[str, Any]] = {
     "rlhg/KAZ-v0": {"game": "kaz"},  # 2 archers, the human is archer_0
     "rlhg/Tag-v0": {"game": "tag"},  # 2 predators (the human is adversary_0) and a scripted prey
-    # Tag seen every 3rd step (zeros in between, a seen-now flag): partially observable, memory matters
+    # Tag whose AI view is refreshed every 3rd step (held in between, a fresh flag): partially observable
     "rlhg/TagFlicker-v0": {"game": "tag", "observe_every": 3},
     "rlhg/Spread-v0": {"game": "spread"},  # N=2, the human is agent_0
     # the five layouts of Carroll et al.'s human trials (random0 is forced_coordination; random3 is built from the data)

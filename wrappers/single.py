@@ -29,9 +29,9 @@ class SingleAIEnv(gym.Env):
     :param human_seat: the human's seat (default: the game's)
     :param task_gate: append the human-present flag to the observation (default: ``beta < 1``)
     :param render_mode: the game's render mode (``None``, ``"rgb_array"``, ``"human"``)
-    :param observe_every: a partially observable view when > 1: the AI sees the game every ``observe_every``-th step
-        (the first of each episode included) and zeros in between, with a last input that is 1 on the steps it sees
-        (``rlhg/TagFlicker-v0``: a game where memory matters)
+    :param observe_every: a partially observable view when > 1: the AI's view is refreshed every ``observe_every``-th
+        step (the first of each episode included) and shows the last refreshed view in between, as a lagging camera
+        would, with a last input that is 1 on the steps it is fresh (``rlhg/TagFlicker-v0``: where memory matters)
     :param game_kwargs: game settings, e.g. ``max_cycles`` (see :mod:`wrappers.games`)
     """
 
@@ -71,7 +71,7 @@ class SingleAIEnv(gym.Env):
         self.observe_every = int(observe_every)
         if self.observe_every > 1:
             if self.embedded.task_gate:
-                raise ValueError("observe_every > 1 would blank the task-gate flag: use it with beta=1 and no task_gate")
+                raise ValueError("observe_every > 1 would hold the task-gate flag back: use it with beta=1 and no task_gate")
             low = np.append(self.observation_space.low, np.float32(0.0))
             high = np.append(self.observation_space.high, np.float32(1.0))
             self.observation_space = gym.spaces.Box(low, high, dtype=np.float32)
@@ -110,11 +110,13 @@ class SingleAIEnv(gym.Env):
         return self._last_obs, infos[self.seat]
 
     def _observe(self, obs: np.ndarray) -> np.ndarray:
-        """The AI's view: all of it, or (``observe_every > 1``) every k-th step, with the seen-now flag."""
+        """The AI's view: all of it, or (``observe_every > 1``) the view of the last k-th step, with the fresh flag."""
         if self.observe_every == 1:
             return obs
-        seen = self._steps % self.observe_every == 0
-        return np.append(obs if seen else np.zeros_like(obs), np.float32(seen)).astype(np.float32)
+        fresh = self._steps % self.observe_every == 0
+        if fresh:
+            self._held = obs
+        return np.append(self._held, np.float32(fresh)).astype(np.float32)
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """Step the AI seat."""

@@ -51,7 +51,8 @@ rlhg/Overcooked-coordination_ring-v0:
   env_kwargs:
     partner: bc  # the layout's committed BC clone (wrappers/overcooked/models), sampling its actions
     reward_shaping: 1.0
-# The memory study (sb3_rlhg.study.memory): Tag seen every 3rd step; the feed-forward pi_0 (ppo_lstm.yml: the LSTM one)
+# The memory study (sb3_rlhg.study.memory): Tag whose AI view is refreshed every 3rd step; the feed-forward pi_0
+# (ppo_lstm.yml: the LSTM one)
 rlhg/TagFlicker-v0:
   n_envs: 4
   n_timesteps: 400000

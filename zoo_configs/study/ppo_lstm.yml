@@ -1,4 +1,4 @@
-# The memory study's LSTM pi_0 (sb3_rlhg.study.memory): sb3-contrib's RecurrentPPO on Tag seen every 3rd step, with
+# The memory study's LSTM pi_0 (sb3_rlhg.study.memory): sb3-contrib's RecurrentPPO on Tag whose AI view is refreshed every 3rd step, with
 # the feed-forward pi_0's PPO settings (ppo.yml) and a 64-unit LSTM in front of the actor's and the critic's layers.
 rlhg/TagFlicker-v0:
   n_envs: 4

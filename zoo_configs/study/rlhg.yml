@@ -76,7 +76,7 @@ rlhg/Overcooked-coordination_ring-v0:
     partner: bc  # the layout's committed BC clone (wrappers/overcooked/models), sampling its actions
     reward_shaping: 1.0
     filler: bc
-# The memory study (sb3_rlhg.study.memory): Tag seen every 3rd step, always with the human (the flicker blanks the gate)
+# The memory study (sb3_rlhg.study.memory): Tag whose AI view is refreshed every 3rd step, with the human always (no gate)
 rlhg/TagFlicker-v0:
   n_envs: 4
   n_timesteps: 60000
