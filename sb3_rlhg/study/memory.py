@@ -1,0 +1,174 @@
+"""The memory study: on a partially observable Tag (``rlhg/TagFlicker-v0``: the AI's view is refreshed every 3rd
+step), does an LSTM teammate raise the human's return where a feed-forward one cannot?
+
+Two families, each from its own committed pi_0 (``scripts/pretrain_pi0.py --game TagFlicker [--algo ppo_lstm]``),
+with the same PPO settings, the same continuation budget and the same evaluation episodes:
+
+- feed-forward: PPO continued, HRE and RLHG ``gain`` at alpha 2;
+- LSTM: RecurrentPPO continued, RecurrentHRE and RecurrentRLHG ``gain`` at alpha 2.
+
+Every agent of a seed plays the same 200 episodes with the novice (seeded from ``10_000 + seed``); each family's
+pi_0 plays 200 from 90,000. The comparison: per family, each method's human return over its own continued
+agent's (the 95 % CI resamples seeds and, within seeds, episodes), and the two families side by side.
+
+    python scripts/study_memory.py --families lstm --seeds 0 1 2 3 4      # one family per process on 2 cores
+    python scripts/study_memory.py --summarize-only --publish             # results/memory.json, docs/results_memory.md
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import pathlib
+
+import numpy as np
+
+from sb3_rlhg.files import write_json_atomic
+from sb3_rlhg.study import runs
+from sb3_rlhg.study.frontier import hierarchical_bootstrap
+from sb3_rlhg.study.summary import iqm_with_ci
+from sb3_rlhg.study.tradeoff import pretrained_zip
+
+GAME = "TagFlicker"
+ALPHA = 2.0
+#: family -> run name -> (zoo algorithm, -params)
+FAMILIES: dict[str, dict[str, tuple[str, dict]]] = {
+    "ff": {
+        "ff_ppo_continued": ("ppo", {}),
+        "ff_hre": ("hre", {"alpha": ALPHA}),
+        "ff_rlhg": ("rlhg", {"alpha": ALPHA, "human_advantage": "gain"}),
+    },
+    "lstm": {
+        "lstm_ppo_continued": ("ppo_lstm", {}),
+        "lstm_hre": ("hre_lstm", {"alpha": ALPHA}),
+        "lstm_rlhg": ("rlhg_lstm", {"alpha": ALPHA, "human_advantage": "gain"}),
+    },
+}
+PI0_ALGO = {"ff": "ppo", "lstm": "ppo_lstm"}
+PI0_EVAL_SEED = 90_000
+
+
+def memory_runs(family: str, seed: int, steps: int) -> list[runs.Run]:
+    """The family's continuations of one seed, all from the family's committed pi_0, for ``steps`` steps."""
+    start = pretrained_zip(GAME, PI0_ALGO[family])
+    return [
+        runs.Run(GAME, seed, name, algo, dict(params), start_from_pretrained=True, pretrained=start, steps=steps)
+        for name, (algo, params) in FAMILIES[family].items()
+    ]
+
+
+def pi0_eval_path(out: pathlib.Path, family: str) -> pathlib.Path:
+    return out / GAME / f"pi0_{family}_eval_novice.json"
+
+
+def run_family(family: str, seeds: list[int], out: pathlib.Path, steps: int, episodes: int) -> None:
+    """Train and evaluate a family's runs (resumable: finished runs and evaluations are kept)."""
+    start = pretrained_zip(GAME, PI0_ALGO[family])
+    if not start.is_file():
+        raise FileNotFoundError(f"{start} is missing: scripts/pretrain_pi0.py --game {GAME} --algo {PI0_ALGO[family]}")
+    runs.evaluate_zip(start, PI0_ALGO[family], GAME, "novice", episodes, True, PI0_EVAL_SEED, pi0_eval_path(out, family))
+    for seed in seeds:
+        for run in memory_runs(family, seed, steps):
+            runs.train(run, out, 1.0)
+            runs.evaluate(run, out, "novice", episodes)
+
+
+def _episodes(record: dict) -> np.ndarray:
+    return np.stack([record["task"], record["human"]], axis=1)
+
+
+def summarize(out: pathlib.Path, seeds: list[int], reps: int = 2000) -> dict:
+    """Per run: task and human IQM over seeds with CIs; per family: each method's human return over its continued one."""
+    summary: dict = {"game": GAME, "env": runs.GAMES[GAME]["env"], "alpha": ALPHA, "partner": "novice", "families": {}}
+    for family, names in FAMILIES.items():
+        records = {}
+        for name in names:
+            found = {s: runs.Run(GAME, s, name, "").folder(out) / "eval_novice.json" for s in seeds}
+            records[name] = {s: json.loads(p.read_text()) for s, p in found.items() if p.is_file()}
+        entry: dict = {"agents": {}, "human_ratio": {}}
+        pi0 = pi0_eval_path(out, family)
+        if pi0.is_file():
+            record = json.loads(pi0.read_text())
+            entry["pi_0"] = {key: record[key] for key in ("task_mean", "human_mean")} | {"episodes": len(record["task"])}
+        for name, by_seed in records.items():
+            if not by_seed:
+                continue
+            task = np.array([r["task_mean"] for r in by_seed.values()])
+            human = np.array([r["human_mean"] for r in by_seed.values()])
+            task_iqm, task_ci = iqm_with_ci(task, reps)
+            human_iqm, human_ci = iqm_with_ci(human, reps)
+            entry["agents"][name] = {
+                "seeds": sorted(by_seed),
+                "episodes_per_seed": len(next(iter(by_seed.values()))["task"]),
+                "task_return_iqm": task_iqm,
+                "task_return_ci": task_ci,
+                "human_return_iqm": human_iqm,
+                "human_return_ci": human_ci,
+                "task_per_seed": task.tolist(),
+                "human_per_seed": human.tolist(),
+            }
+        continued = f"{family}_ppo_continued"
+        rng = np.random.default_rng(0)
+        if records.get(continued):
+            base = hierarchical_bootstrap([_episodes(r) for r in records[continued].values()], reps, rng)
+            base_human = np.mean([r["human_mean"] for r in records[continued].values()])
+            for name in names:
+                if name == continued or not records.get(name):
+                    continue
+                boot = hierarchical_bootstrap([_episodes(r) for r in records[name].values()], reps, rng)
+                ratio = np.mean([r["human_mean"] for r in records[name].values()]) / base_human
+                low, high = np.percentile(boot[:, 1] / base[:, 1], [2.5, 97.5])
+                entry["human_ratio"][name] = {"ratio": float(ratio), "ci": [float(low), float(high)]}
+        summary["families"][family] = entry
+    return summary
+
+
+def format_markdown(summary: dict) -> str:
+    """The tables of ``docs/results_memory.md``."""
+    lines = [
+        f"## {summary['game']} ({summary['env']}), alpha {summary['alpha']:g}, with the {summary['partner']}",
+        "",
+        "| family | agent | seeds | episodes/seed | task IQM [95 % CI] | human IQM [95 % CI] "
+        "| human / own continued [95 % CI] |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for family, entry in summary["families"].items():
+        if "pi_0" in entry:
+            pi0 = entry["pi_0"]
+            lines.append(f"| {family} | pi_0 | 1 | {pi0['episodes']} | {pi0['task_mean']:.2f} | {pi0['human_mean']:.2f} | |")
+        for name, agent in entry["agents"].items():
+            ratio = entry["human_ratio"].get(name)
+            ratio_text = "" if ratio is None else f"{ratio['ratio']:.3f} [{ratio['ci'][0]:.3f}, {ratio['ci'][1]:.3f}]"
+            lines.append(
+                f"| {family} | {name} | {len(agent['seeds'])} | {agent['episodes_per_seed']} "
+                f"| {agent['task_return_iqm']:.2f} [{agent['task_return_ci'][0]:.2f}, {agent['task_return_ci'][1]:.2f}] "
+                f"| {agent['human_return_iqm']:.2f} [{agent['human_return_ci'][0]:.2f}, {agent['human_return_ci'][1]:.2f}] "
+                f"| {ratio_text} |"
+            )
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: list[str] | None = None) -> dict | None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--families", nargs="+", choices=sorted(FAMILIES), default=sorted(FAMILIES))
+    parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2, 3, 4])
+    parser.add_argument("--steps", type=int, default=60_000, help="steps of every continuation (Stage I not counted)")
+    parser.add_argument("--episodes", type=int, default=200, help="evaluation episodes per agent")
+    parser.add_argument("--out", type=pathlib.Path, default=runs.ROOT / "runs" / "memory")
+    parser.add_argument("--summarize-only", action="store_true", help="train nothing, summarize what is there")
+    parser.add_argument("--publish", action="store_true", help="write results/memory.json and docs/results_memory.md")
+    args = parser.parse_args(argv)
+    if not args.summarize_only:
+        for family in args.families:
+            run_family(family, args.seeds, args.out, args.steps, args.episodes)
+    summary = summarize(args.out, args.seeds)
+    text = format_markdown(summary)
+    print(text)
+    write_json_atomic(args.out / "memory.json", summary)
+    if args.publish:
+        write_json_atomic(runs.ROOT / "results" / "memory.json", summary)
+        discussion = runs.ROOT / "docs" / "results_memory_discussion.md"
+        extra = discussion.read_text() if discussion.is_file() else ""
+        header = "# The memory study (generated by `scripts/study_memory.py --summarize-only --publish`)\n\n"
+        (runs.ROOT / "docs" / "results_memory.md").write_text(header + text + "\n" + extra)
+    return summary
