@@ -6,6 +6,8 @@ the machine (these VMs vary by +-20 % from block to block).
 
     .venv/bin/python scripts/bench_throughput.py                      # CoinShare (the env costs ~nothing: worst case)
     .venv/bin/python scripts/bench_throughput.py --env rlhg/KAZ-v0    # any registered id with info["human_reward"]
+    .venv/bin/python scripts/bench_throughput.py --recurrent --env rlhg/TagFlicker-v0 --import wrappers
+                                                      # RecurrentRLHG against RecurrentPPO (LSTM policies)
 
 The last line is ``rlhg/ppo steps-per-second ratio: X.XX`` (median over rounds of the per-round ratios).
 """
@@ -19,11 +21,12 @@ import time
 
 import numpy as np
 import torch as th
+from sb3_contrib import RecurrentPPO
 from stable_baselines3 import PPO
 from stable_baselines3.common.env_util import make_vec_env
 
 import sb3_rlhg  # noqa: F401  (registers rlhg/CoinShare-v0)
-from sb3_rlhg import RLHG
+from sb3_rlhg import RLHG, RecurrentRLHG
 
 
 def main() -> None:
@@ -38,18 +41,23 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=24)
     parser.add_argument("--alpha", type=float, default=2.0)
     parser.add_argument("--json", type=pathlib.Path, default=None, help="also write the medians to this file (atomically)")
+    parser.add_argument("--recurrent", action="store_true", help="RecurrentRLHG against RecurrentPPO (MlpLstmPolicy)")
+    parser.add_argument("--lstm-hidden-size", type=int, default=64, help="with --recurrent: the LSTM's units")
     args = parser.parse_args()
     th.set_num_threads(1)
     for module in args.imports:
         importlib.import_module(module)
 
     hyperparameters = {"n_steps": args.n_steps, "batch_size": args.batch_size, "n_epochs": args.n_epochs, "seed": 0}
+    base, ours, policy = (RecurrentPPO, RecurrentRLHG, "MlpLstmPolicy") if args.recurrent else (PPO, RLHG, "MlpPolicy")
+    if args.recurrent:
+        hyperparameters["policy_kwargs"] = {"lstm_hidden_size": args.lstm_hidden_size}
     block = args.block or 2 * args.n_steps * args.n_envs
     models = {
-        "ppo": PPO("MlpPolicy", make_vec_env(args.env, n_envs=args.n_envs, seed=0), **hyperparameters),
-        "ppo_again": PPO("MlpPolicy", make_vec_env(args.env, n_envs=args.n_envs, seed=0), **hyperparameters),
+        "ppo": base(policy, make_vec_env(args.env, n_envs=args.n_envs, seed=0), **hyperparameters),
+        "ppo_again": base(policy, make_vec_env(args.env, n_envs=args.n_envs, seed=0), **hyperparameters),
     }
-    rlhg = RLHG.from_pretrained(models["ppo"], make_vec_env(args.env, n_envs=args.n_envs, seed=0), alpha=args.alpha, seed=0)
+    rlhg = ours.from_pretrained(models["ppo"], make_vec_env(args.env, n_envs=args.n_envs, seed=0), alpha=args.alpha, seed=0)
     rlhg.estimate_primitive_value(args.n_steps * args.n_envs)  # Stage I once, untimed: the benchmark is Stage II
     models["rlhg"] = rlhg
     for model in models.values():  # warm-up (first-call overheads), untimed
@@ -96,6 +104,7 @@ def main() -> None:
 
         record = {
             "env": args.env,
+            "algorithms": [base.__name__, ours.__name__],
             "settings": {**hyperparameters, "n_envs": args.n_envs, "block": block, "rounds": args.rounds, "alpha": args.alpha},
             "median_steps_per_second": medians,
             "rlhg_over_ppo": statistics.median(rlhg_ratios),
@@ -105,6 +114,7 @@ def main() -> None:
         }
         with atomic_open(args.json, "w") as file:
             json.dump(record, file, indent=2)
+    print(f"rlhg = {ours.__name__}, ppo = {base.__name__}")
     print(f"rlhg/ppo steps-per-second ratio: {statistics.median(rlhg_ratios):.2f}")
 
 

@@ -59,6 +59,25 @@ def test_bench_throughput_prints_the_ratio_last():
     assert 0.1 < float(last.rsplit(" ", 1)[1]) < 10
 
 
+def test_bench_throughput_compares_the_recurrent_pair_with_recurrent():
+    args = (
+        "--recurrent",
+        "--lstm-hidden-size",
+        "8",
+        "--n-steps",
+        "32",
+        "--batch-size",
+        "32",
+        "--rounds",
+        "2",
+        "--n-envs",
+        "2",
+    )
+    lines = run_script("bench_throughput.py", *args).strip().splitlines()
+    assert lines[-2] == "rlhg = RecurrentRLHG, ppo = RecurrentPPO"
+    assert 0.1 < float(lines[-1].rsplit(" ", 1)[1]) < 10
+
+
 def test_quickstart_figure_reads_well():
     """Axes from 0, error bars on every bar, and legends that cover no bar."""
     import matplotlib
