@@ -3,6 +3,7 @@
 from typing import NamedTuple
 
 import numpy as np
+from sb3_contrib.common.recurrent.policies import RecurrentActorCriticPolicy
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 
@@ -55,10 +56,15 @@ def evaluate_human_gain(
 
         bar = tqdm(total=n_eval_episodes, desc=progress_bar if isinstance(progress_bar, str) else "evaluation", unit="episode")
     obs = env.reset()
-    # recurrent policies carry their LSTM states, reset where an episode starts (feed-forward ones ignore both)
+    # recurrent policies carry their LSTM states, reset where an episode starts; anything else with a predict() is
+    # called as SB3's evaluate_policy calls it (the study's scripted teammates have no state argument)
+    recurrent = isinstance(getattr(model, "policy", None), RecurrentActorCriticPolicy)
     states, episode_starts = None, np.ones(n_envs, dtype=bool)
     while (counts < targets).any():
-        actions, states = model.predict(obs, state=states, episode_start=episode_starts, deterministic=deterministic)  # type: ignore[arg-type]
+        if recurrent:
+            actions, states = model.predict(obs, state=states, episode_start=episode_starts, deterministic=deterministic)  # type: ignore[arg-type]
+        else:
+            actions, _ = model.predict(obs, deterministic=deterministic)  # type: ignore[arg-type]
         obs, rewards, dones, infos = env.step(actions)
         episode_starts = dones
         for idx, info in enumerate(infos):
