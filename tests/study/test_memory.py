@@ -1,0 +1,48 @@
+"""The memory study's summary (``sb3_rlhg.study.memory``), on evaluation files written here: per family, each
+method's human return over its own continued agent's, with a CI that resamples seeds and episodes."""
+
+import json
+
+import numpy as np
+import pytest
+
+from sb3_rlhg.study import memory
+
+
+def write_eval(out, seed, name, task, human):
+    folder = out / memory.GAME / f"seed{seed}" / name
+    folder.mkdir(parents=True)
+    record = {"task": list(task), "human": list(human), "task_mean": float(np.mean(task)), "human_mean": float(np.mean(human))}
+    (folder / "eval_novice.json").write_text(json.dumps(record))
+
+
+def test_summary_gives_each_family_its_ratios_over_its_own_continued_agent(tmp_path):
+    rng = np.random.default_rng(0)
+    human_level = {
+        "ff_ppo_continued": 3.0,
+        "ff_hre": 3.0,
+        "ff_rlhg": 3.0,
+        "lstm_ppo_continued": 3.0,
+        "lstm_hre": 3.6,
+        "lstm_rlhg": 4.5,
+    }
+    for seed in range(5):
+        for name, level in human_level.items():
+            write_eval(tmp_path, seed, name, rng.normal(15, 1, 200), rng.normal(level, 0.5, 200))
+    summary = memory.summarize(tmp_path, list(range(5)), reps=300)
+    ff, lstm = summary["families"]["ff"], summary["families"]["lstm"]
+    assert set(ff["human_ratio"]) == {"ff_hre", "ff_rlhg"} and set(lstm["human_ratio"]) == {"lstm_hre", "lstm_rlhg"}
+    assert ff["human_ratio"]["ff_rlhg"]["ci"][0] < 1 < ff["human_ratio"]["ff_rlhg"]["ci"][1]  # no effect: CI holds 1
+    rlhg = lstm["human_ratio"]["lstm_rlhg"]
+    assert rlhg["ratio"] == pytest.approx(1.5, abs=0.03) and rlhg["ci"][0] > 1.4
+    assert lstm["agents"]["lstm_rlhg"]["seeds"] == [0, 1, 2, 3, 4]
+    table = memory.format_markdown(summary)
+    assert "| lstm | lstm_rlhg | 5 | 200 |" in table
+    memory.plot(summary, tmp_path / "memory.png")
+    assert (tmp_path / "memory.png").read_bytes().startswith(b"\x89PNG")
+
+
+def test_a_family_without_runs_is_summarized_as_empty(tmp_path):
+    write_eval(tmp_path, 0, "ff_ppo_continued", [15.0, 16.0], [3.0, 4.0])
+    summary = memory.summarize(tmp_path, [0], reps=50)
+    assert summary["families"]["lstm"]["agents"] == {} and summary["families"]["ff"]["human_ratio"] == {}
