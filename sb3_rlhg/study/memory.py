@@ -4,14 +4,15 @@ step), does an LSTM teammate raise the human's return where a feed-forward one c
 Two families, each from its own committed pi_0 (``scripts/pretrain_pi0.py --game TagFlicker [--algo ppo_lstm]``),
 with the same PPO settings, the same continuation budget and the same evaluation episodes:
 
-- feed-forward: PPO continued, HRE and RLHG ``gain`` at alpha 2;
-- LSTM: RecurrentPPO continued, RecurrentHRE and RecurrentRLHG ``gain`` at alpha 2.
+- feed-forward: PPO continued, HRE and RLHG ``gain`` at each alpha of ``--alphas`` (default 2);
+- LSTM: RecurrentPPO continued, RecurrentHRE and RecurrentRLHG ``gain`` at the same alphas.
 
 Every agent of a seed plays the same 200 episodes with the novice (seeded from ``10_000 + seed``); each family's
 pi_0 plays 200 from 90,000. The comparison: per family, each method's human return over its own continued
 agent's (the 95 % CI resamples seeds and, within seeds, episodes), and the two families side by side.
 
     python scripts/study_memory.py --families lstm --seeds 0 1 2 3 4      # one family per process on 2 cores
+    python scripts/study_memory.py --alphas 0.5 1 2 4                     # the trade-off curves (alpha 2's runs kept)
     python scripts/study_memory.py --summarize-only --publish             # results/memory.json, docs/results_memory.md
 """
 
@@ -31,44 +32,59 @@ from sb3_rlhg.study.tradeoff import pretrained_zip
 
 GAME = "TagFlicker"
 ALPHA = 2.0
-#: family -> run name -> (zoo algorithm, -params)
+#: family -> method -> (zoo algorithm, -params besides alpha); "ppo_continued" is the family's alpha = 0
 FAMILIES: dict[str, dict[str, tuple[str, dict]]] = {
-    "ff": {
-        "ff_ppo_continued": ("ppo", {}),
-        "ff_hre": ("hre", {"alpha": ALPHA}),
-        "ff_rlhg": ("rlhg", {"alpha": ALPHA, "human_advantage": "gain"}),
-    },
+    "ff": {"ppo_continued": ("ppo", {}), "hre": ("hre", {}), "rlhg": ("rlhg", {"human_advantage": "gain"})},
     "lstm": {
-        "lstm_ppo_continued": ("ppo_lstm", {}),
-        "lstm_hre": ("hre_lstm", {"alpha": ALPHA}),
-        "lstm_rlhg": ("rlhg_lstm", {"alpha": ALPHA, "human_advantage": "gain"}),
+        "ppo_continued": ("ppo_lstm", {}),
+        "hre": ("hre_lstm", {}),
+        "rlhg": ("rlhg_lstm", {"human_advantage": "gain"}),
     },
 }
 PI0_ALGO = {"ff": "ppo", "lstm": "ppo_lstm"}
 PI0_EVAL_SEED = 90_000
 
 
-def memory_runs(family: str, seed: int, steps: int) -> list[runs.Run]:
-    """The family's continuations of one seed, all from the family's committed pi_0, for ``steps`` steps."""
+def run_name(family: str, method: str, alpha: float = ALPHA) -> str:
+    """``ff_ppo_continued``, ``lstm_hre`` (alpha 2, the first study of this game), ``lstm_rlhg_alpha4``, ..."""
+    base = f"{family}_{method}"
+    return base if method == "ppo_continued" or alpha == ALPHA else f"{base}_alpha{alpha:g}"
+
+
+def run_names(family: str, alphas: tuple[float, ...] = (ALPHA,)) -> dict[str, float]:
+    """The family's run names, each with its alpha (0 for the continued agent), continued first."""
+    names = {run_name(family, "ppo_continued"): 0.0}
+    for alpha in alphas:
+        names.update({run_name(family, method, alpha): alpha for method in FAMILIES[family] if method != "ppo_continued"})
+    return names
+
+
+def memory_runs(family: str, seed: int, steps: int, alphas: tuple[float, ...] = (ALPHA,)) -> list[runs.Run]:
+    """The family's continuations of one seed at each alpha, all from the family's committed pi_0, for ``steps`` steps."""
     start = pretrained_zip(GAME, PI0_ALGO[family])
-    return [
-        runs.Run(GAME, seed, name, algo, dict(params), start_from_pretrained=True, pretrained=start, steps=steps)
-        for name, (algo, params) in FAMILIES[family].items()
-    ]
+    found = []
+    for name, alpha in run_names(family, alphas).items():
+        method = name.removeprefix(f"{family}_").split("_alpha")[0]
+        algo, params = FAMILIES[family][method]
+        params = {**params, **({"alpha": alpha} if method != "ppo_continued" else {})}
+        found.append(runs.Run(GAME, seed, name, algo, params, start_from_pretrained=True, pretrained=start, steps=steps))
+    return found
 
 
 def pi0_eval_path(out: pathlib.Path, family: str) -> pathlib.Path:
     return out / GAME / f"pi0_{family}_eval_novice.json"
 
 
-def run_family(family: str, seeds: list[int], out: pathlib.Path, steps: int, episodes: int) -> None:
+def run_family(
+    family: str, seeds: list[int], out: pathlib.Path, steps: int, episodes: int, alphas: tuple[float, ...] = (ALPHA,)
+) -> None:
     """Train and evaluate a family's runs (resumable: finished runs and evaluations are kept)."""
     start = pretrained_zip(GAME, PI0_ALGO[family])
     if not start.is_file():
         raise FileNotFoundError(f"{start} is missing: scripts/pretrain_pi0.py --game {GAME} --algo {PI0_ALGO[family]}")
     runs.evaluate_zip(start, PI0_ALGO[family], GAME, "novice", episodes, True, PI0_EVAL_SEED, pi0_eval_path(out, family))
     for seed in seeds:
-        for run in memory_runs(family, seed, steps):
+        for run in memory_runs(family, seed, steps, alphas):
             runs.train(run, out, 1.0)
             runs.evaluate(run, out, "novice", episodes)
 
@@ -77,10 +93,12 @@ def _episodes(record: dict) -> np.ndarray:
     return np.stack([record["task"], record["human"]], axis=1)
 
 
-def summarize(out: pathlib.Path, seeds: list[int], reps: int = 2000) -> dict:
+def summarize(out: pathlib.Path, seeds: list[int], reps: int = 2000, alphas: tuple[float, ...] = (ALPHA,)) -> dict:
     """Per run: task and human IQM over seeds with CIs; per family: each method's human return over its continued one."""
-    summary: dict = {"game": GAME, "env": runs.GAMES[GAME]["env"], "alpha": ALPHA, "partner": "novice", "families": {}}
-    for family, names in FAMILIES.items():
+    summary: dict = {"game": GAME, "env": runs.GAMES[GAME]["env"], "alphas": list(alphas), "partner": "novice"}
+    summary["families"] = {}
+    for family in FAMILIES:
+        names = run_names(family, alphas)
         records = {}
         for name in names:
             found = {s: runs.Run(GAME, s, name, "").folder(out) / "eval_novice.json" for s in seeds}
@@ -98,6 +116,7 @@ def summarize(out: pathlib.Path, seeds: list[int], reps: int = 2000) -> dict:
             task_iqm, task_ci = iqm_with_ci(task, reps)
             human_iqm, human_ci = iqm_with_ci(human, reps)
             entry["agents"][name] = {
+                "alpha": names[name],
                 "seeds": sorted(by_seed),
                 "episodes_per_seed": len(next(iter(by_seed.values()))["task"]),
                 "task_return_iqm": task_iqm,
@@ -126,21 +145,21 @@ def summarize(out: pathlib.Path, seeds: list[int], reps: int = 2000) -> dict:
 def format_markdown(summary: dict) -> str:
     """The tables of ``docs/results_memory.md``."""
     lines = [
-        f"## {summary['game']} ({summary['env']}), alpha {summary['alpha']:g}, with the {summary['partner']}",
+        f"## {summary['game']} ({summary['env']}) with the {summary['partner']}",
         "",
-        "| family | agent | seeds | episodes/seed | task IQM [95 % CI] | human IQM [95 % CI] "
+        "| family | agent | alpha | seeds | episodes/seed | task IQM [95 % CI] | human IQM [95 % CI] "
         "| human / own continued [95 % CI] |",
-        "|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for family, entry in summary["families"].items():
         if "pi_0" in entry:
             pi0 = entry["pi_0"]
-            lines.append(f"| {family} | pi_0 | 1 | {pi0['episodes']} | {pi0['task_mean']:.2f} | {pi0['human_mean']:.2f} | |")
+            lines.append(f"| {family} | pi_0 | | 1 | {pi0['episodes']} | {pi0['task_mean']:.2f} | {pi0['human_mean']:.2f} | |")
         for name, agent in entry["agents"].items():
             ratio = entry["human_ratio"].get(name)
             ratio_text = "" if ratio is None else f"{ratio['ratio']:.3f} [{ratio['ci'][0]:.3f}, {ratio['ci'][1]:.3f}]"
             lines.append(
-                f"| {family} | {name} | {len(agent['seeds'])} | {agent['episodes_per_seed']} "
+                f"| {family} | {name} | {agent['alpha']:g} | {len(agent['seeds'])} | {agent['episodes_per_seed']} "
                 f"| {agent['task_return_iqm']:.2f} [{agent['task_return_ci'][0]:.2f}, {agent['task_return_ci'][1]:.2f}] "
                 f"| {agent['human_return_iqm']:.2f} [{agent['human_return_ci'][0]:.2f}, {agent['human_return_ci'][1]:.2f}] "
                 f"| {ratio_text} |"
@@ -169,7 +188,8 @@ def plot(summary: dict, path: pathlib.Path) -> None:
         axis.bar(range(len(means)), means, yerr=errors, capsize=4, color=colours)
         axis.set_xticks(range(len(means)), labels, fontsize=8)
         axis.set_title(title)
-    fig.suptitle(f"{summary['env']}, alpha {summary['alpha']:g}: IQM over seeds, 95 % CI (blue feed-forward, orange LSTM)")
+    alphas = ", ".join(f"{a:g}" for a in summary["alphas"])
+    fig.suptitle(f"{summary['env']}, alpha {alphas}: IQM over seeds, 95 % CI (blue feed-forward, orange LSTM)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -179,6 +199,7 @@ def main(argv: list[str] | None = None) -> dict | None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--families", nargs="+", choices=sorted(FAMILIES), default=sorted(FAMILIES))
     parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2, 3, 4])
+    parser.add_argument("--alphas", nargs="+", type=float, default=[ALPHA], help="the HRE and RLHG points of each family")
     parser.add_argument("--steps", type=int, default=60_000, help="steps of every continuation (Stage I not counted)")
     parser.add_argument("--episodes", type=int, default=200, help="evaluation episodes per agent")
     parser.add_argument("--out", type=pathlib.Path, default=runs.ROOT / "runs" / "memory")
@@ -187,8 +208,8 @@ def main(argv: list[str] | None = None) -> dict | None:
     args = parser.parse_args(argv)
     if not args.summarize_only:
         for family in args.families:
-            run_family(family, args.seeds, args.out, args.steps, args.episodes)
-    summary = summarize(args.out, args.seeds)
+            run_family(family, args.seeds, args.out, args.steps, args.episodes, tuple(args.alphas))
+    summary = summarize(args.out, args.seeds, alphas=tuple(args.alphas))
     text = format_markdown(summary)
     print(text)
     write_json_atomic(args.out / "memory.json", summary)

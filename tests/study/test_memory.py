@@ -37,7 +37,7 @@ def test_summary_gives_each_family_its_ratios_over_its_own_continued_agent(tmp_p
     assert rlhg["ratio"] == pytest.approx(1.5, abs=0.03) and rlhg["ci"][0] > 1.4
     assert lstm["agents"]["lstm_rlhg"]["seeds"] == [0, 1, 2, 3, 4]
     table = memory.format_markdown(summary)
-    assert "| lstm | lstm_rlhg | 5 | 200 |" in table
+    assert "| lstm | lstm_rlhg | 2 | 5 | 200 |" in table
     memory.plot(summary, tmp_path / "memory.png")
     assert (tmp_path / "memory.png").read_bytes().startswith(b"\x89PNG")
 
@@ -46,3 +46,17 @@ def test_a_family_without_runs_is_summarized_as_empty(tmp_path):
     write_eval(tmp_path, 0, "ff_ppo_continued", [15.0, 16.0], [3.0, 4.0])
     summary = memory.summarize(tmp_path, [0], reps=50)
     assert summary["families"]["lstm"]["agents"] == {} and summary["families"]["ff"]["human_ratio"] == {}
+
+
+def test_runs_at_several_alphas_keep_alpha_2s_names_and_start_from_the_familys_pi0(monkeypatch, tmp_path):
+    monkeypatch.setattr(memory, "pretrained_zip", lambda game, algo: tmp_path / f"{algo}.zip")
+    found = memory.memory_runs("lstm", 3, 60_000, alphas=(1.0, 2.0))
+    assert [(r.name, r.algo, r.params.get("alpha")) for r in found] == [
+        ("lstm_ppo_continued", "ppo_lstm", None),
+        ("lstm_hre_alpha1", "hre_lstm", 1.0),
+        ("lstm_rlhg_alpha1", "rlhg_lstm", 1.0),
+        ("lstm_hre", "hre_lstm", 2.0),
+        ("lstm_rlhg", "rlhg_lstm", 2.0),
+    ]
+    assert all(r.pretrained == tmp_path / "ppo_lstm.zip" and r.steps == 60_000 and r.seed == 3 for r in found)
+    assert found[4].params["human_advantage"] == "gain"
