@@ -9,6 +9,14 @@ import torch as th
 FAST_PPO = {"n_steps": 64, "batch_size": 64, "n_epochs": 2, "learning_rate": 3e-4}
 
 
+def assert_same_policy(a, b) -> None:
+    """Two models' policies hold the same parameters (to float tolerance)."""
+    state_a, state_b = a.policy.state_dict(), b.policy.state_dict()
+    assert state_a.keys() == state_b.keys()
+    for name in state_a:
+        th.testing.assert_close(state_a[name], state_b[name], rtol=0, atol=1e-6, msg=name)
+
+
 def policy_probs(model, obs: np.ndarray) -> np.ndarray:
     """Action probabilities of a discrete-action model at a batch of observations."""
     with th.no_grad():

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 import torch as th
-from helpers import FAST_PPO
+from helpers import FAST_PPO, assert_same_policy
 from stable_baselines3 import PPO
 from stable_baselines3.common.env_util import make_vec_env
 
@@ -15,13 +15,6 @@ def train(algo, **kwargs):
     model = algo("MlpPolicy", env, seed=5, **FAST_PPO, **kwargs)
     model.learn(64 * 2 * 4)  # four updates
     return model
-
-
-def assert_same_policy(a, b):
-    state_a, state_b = a.policy.state_dict(), b.policy.state_dict()
-    assert state_a.keys() == state_b.keys()
-    for name in state_a:
-        th.testing.assert_close(state_a[name], state_b[name], rtol=0, atol=1e-6, msg=name)
 
 
 @pytest.mark.parametrize(

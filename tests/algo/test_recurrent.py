@@ -5,6 +5,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 import torch as th
+from helpers import assert_same_policy
 from sb3_contrib import RecurrentPPO
 from stable_baselines3 import PPO
 from stable_baselines3.common.env_util import make_vec_env
@@ -29,13 +30,6 @@ def make_env(seed: int = 11, max_episode_steps: int | None = None):
 def train(algo, steps: int = 64 * 2 * 3, **kwargs):
     model = algo("MlpLstmPolicy", make_env(), seed=5, **FAST_LSTM, **kwargs)
     return model.learn(steps)
-
-
-def assert_same_policy(a, b):
-    state_a, state_b = a.policy.state_dict(), b.policy.state_dict()
-    assert state_a.keys() == state_b.keys()
-    for name in state_a:
-        th.testing.assert_close(state_a[name], state_b[name], rtol=0, atol=1e-6, msg=name)
 
 
 @pytest.mark.parametrize(
