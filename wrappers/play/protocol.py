@@ -10,16 +10,16 @@ from __future__ import annotations
 
 import hashlib
 import re
-import secrets
 from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter
+
+from wrappers.play.session import blind_code
 
 #: participant ids: what a researcher hands out (``scripts/play_web.py --make-ids N`` prints unguessable ones)
 PARTICIPANT_ID = re.compile(r"^[A-Za-z0-9_.-]{1,64}$")
 #: the largest websocket message a page sends (a key event is about 40 bytes)
 MAX_MESSAGE_BYTES = 512
-_CODE_ALPHABET = "ABCDEFGHJKLMNPQRSTUVWXYZ23456789"  # no 0/O, 1/I look-alikes
 
 
 def balanced_latin_square(n: int) -> list[list[int]]:
@@ -52,7 +52,7 @@ def agent_codes(n: int) -> list[str]:
     """Distinct random 4-letter codes, the only name participants see."""
     codes: list[str] = []
     while len(codes) < n:
-        code = "".join(secrets.choice(_CODE_ALPHABET) for _ in range(4))
+        code = blind_code()
         if code not in codes:
             codes.append(code)
     return codes

@@ -51,6 +51,13 @@ QUESTIONS = {
 }
 SESSION_VERSION = 1
 _CODE_ALPHABET = "ABCDEFGHJKLMNPQRSTUVWXYZ23456789"  # no 0/O, 1/I look-alikes
+
+
+def blind_code() -> str:
+    """A random 4-letter code, the only name a player sees of an agent (here and in the browser kit)."""
+    return "".join(secrets.choice(_CODE_ALPHABET) for _ in range(4))
+
+
 _GAMES = ("kaz", "tag")
 
 
@@ -183,7 +190,7 @@ def play(args: argparse.Namespace) -> Path:
     seed = int(args.seed) if args.seed is not None else secrets.randbelow(2**31 - 1)
     rng = np.random.default_rng(seed)
     label, agent_path = agents[int(rng.integers(len(agents)))]
-    code = "".join(secrets.choice(_CODE_ALPHABET) for _ in range(4))
+    code = blind_code()
     agent = PolicyPartner.load(str(agent_path), deterministic=not args.stochastic)
     agent.reset(seed=seed)
 

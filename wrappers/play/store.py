@@ -25,10 +25,14 @@ from typing import Any
 import numpy as np
 import sqlalchemy as sa
 
+from wrappers.play.session import QUESTIONS
+
+#: the questionnaire items, one column each in `answers`
+ITEMS = tuple(QUESTIONS)
+
 #: how a game ended: finished (counts toward the protocol), left (the page closed: played again), interrupted (the
 #: server stopped: played again)
 DONE, PLAYING, LEFT, INTERRUPTED = "done", "playing", "left", "interrupted"
-ITEMS = ("helped", "enjoyed", "expected", "again")
 
 metadata = sa.MetaData()
 study = sa.Table("study", metadata, sa.Column("key", sa.String(64), primary_key=True), sa.Column("value", sa.Text))
