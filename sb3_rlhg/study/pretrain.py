@@ -6,6 +6,8 @@ Plateau criterion (:func:`plateau`): the mean evaluated task return over the las
 is less than ``tolerance`` (default 3 %) above the mean over the quarter before it. A run that fails it is not
 copied unless asked (``force``): train longer instead, from scratch (``--steps``) or by continuing the finished run
 (``--extend``: the zoo's ``-i``; the study's learning rates are constant, so this is the same as training on).
+When that run's folder is gone, ``--continue-committed`` continues the committed zip itself, as often as needed: its
+JSON record holds the curve so far, and each continuation appends to it.
 """
 
 import json
@@ -39,14 +41,13 @@ def plateau(timesteps: np.ndarray, returns: np.ndarray, tolerance: float = 0.03)
     }
 
 
-def plot_curve(timesteps: np.ndarray, returns: np.ndarray, check: dict, path: pathlib.Path, title: str) -> None:
+def plot_curve(timesteps: np.ndarray, mean: np.ndarray, sem: np.ndarray, check: dict, path: pathlib.Path, title: str) -> None:
     """The evaluated task return (mean and standard error over the evaluation episodes) against steps."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    mean, sem = returns.mean(axis=1), returns.std(axis=1) / np.sqrt(returns.shape[1])
     fig, axis = plt.subplots(figsize=(7, 4))
     axis.plot(timesteps, mean, label="evaluated task return")
     axis.fill_between(timesteps, mean - sem, mean + sem, alpha=0.25)
@@ -113,26 +114,74 @@ def pretrain(
             _run(cmd, more, f"{label} pi_0, {extend} more steps")
         segments.append(extended)
     timesteps, returns = _curve(segments)
-    check = plateau(timesteps, returns.mean(axis=1))
-    record = {"game": game, "env": env_id, "algo": algo, "steps": int(timesteps[-1]), "seed": seed, "plateau": check}
+    record = {"game": game, "env": env_id, "algo": algo, "seed": seed}
     if extend:
         record["extended_by"] = extend
-    record["curve"] = {"timesteps": timesteps.tolist(), "task_mean": returns.mean(axis=1).tolist()}
-    plot_curve(timesteps, returns, check, ROOT / "docs" / f"pi0_{label}.png", f"{label} pi_0")
-    if not check["plateaued"] and not force:
-        raise RuntimeError(f"{game}'s pi_0 has not plateaued ({check}): train longer (--steps, --extend) or --force")
-    PRETRAINED_DIR.mkdir(parents=True, exist_ok=True)
+    mean, sem = returns.mean(axis=1), returns.std(axis=1) / np.sqrt(returns.shape[1])
+    return _commit(record, timesteps, mean, sem, segments[-1], label, force)
+
+
+def continue_committed(
+    game: str, steps: int, out: pathlib.Path, eval_freq: int, eval_episodes: int, force: bool = False, algo: str = "ppo"
+) -> dict:
+    """Continue ``game``'s committed pi_0 for ``steps`` more steps, append the evaluations to the curve in its JSON
+    record, check the plateau on the whole curve and commit the result. Each continuation gets its own seed."""
     target = pretrained_zip(game, algo)
+    if not target.is_file():
+        raise FileNotFoundError(f"{target} is missing: train it first (scripts/pretrain_pi0.py --game {game})")
+    record = json.loads(target.with_suffix(".json").read_text())
+    curve = record["curve"]
+    done = int(curve["timesteps"][-1])
+    continuations = record.get("continuations", [])
+    seed = int(record["seed"]) + 2 + len(continuations)  # seed + 1 was --extend's
+    label = game if algo == "ppo" else f"{game}-lstm"
+    name = GAMES[game]["env"].replace("/", "-")
+    folder = out / f"{label}_from_{done}"
+    final = folder / algo / f"{name}_1" / f"{name}.zip"
+    if not final.exists():
+        if folder.exists():
+            shutil.rmtree(folder)
+        cmd = _zoo_cmd(GAMES[game]["env"], steps, folder, seed, eval_freq, eval_episodes, algo) + ["-i", str(target)]
+        _run(cmd, folder, f"{label} pi_0 (committed, {done} steps), {steps} more steps")
+    new_steps, returns = _curve([final], offset=done)
+    # records written before continuations existed kept the means only: their standard errors are unknown (None)
+    old_sem = [np.nan if value is None else value for value in curve.get("task_sem", [None] * len(curve["task_mean"]))]
+    timesteps = np.concatenate([curve["timesteps"], new_steps])
+    mean = np.concatenate([curve["task_mean"], returns.mean(axis=1)])
+    sem = np.concatenate([old_sem, returns.std(axis=1) / np.sqrt(returns.shape[1])])
+    record["continuations"] = continuations + [{"from_steps": done, "steps": steps, "seed": seed}]
+    return _commit(record, timesteps, mean, sem, final, label, force)
+
+
+def _commit(
+    record: dict, timesteps: np.ndarray, mean: np.ndarray, sem: np.ndarray, zip_path: pathlib.Path, label: str, force: bool
+) -> dict:
+    """Check the plateau on the whole curve, plot it, and (if it plateaued, or ``force``) commit the zip and record."""
+    check = plateau(timesteps, mean)
+    record = {**record, "steps": int(timesteps[-1]), "plateau": check}
+    record["curve"] = {
+        "timesteps": timesteps.tolist(),
+        "task_mean": mean.tolist(),
+        "task_sem": [None if np.isnan(v) else v for v in sem.tolist()],
+    }
+    plot_curve(timesteps, mean, sem, check, ROOT / "docs" / f"pi0_{label}.png", f"{label} pi_0")
+    if not check["plateaued"] and not force:
+        raise RuntimeError(
+            f"{record['game']}'s pi_0 has not plateaued ({check}): train longer (--steps, --extend, "
+            "--continue-committed) or --force"
+        )
+    PRETRAINED_DIR.mkdir(parents=True, exist_ok=True)
+    target = pretrained_zip(record["game"], record["algo"])
     with atomic_open(target, "wb") as file:  # a reader never sees half a zip
-        file.write(segments[-1].read_bytes())
+        file.write(zip_path.read_bytes())
     write_json_atomic(target.with_suffix(".json"), record)
     return record
 
 
-def _curve(segments: list[pathlib.Path]) -> tuple[np.ndarray, np.ndarray]:
+def _curve(segments: list[pathlib.Path], offset: int = 0) -> tuple[np.ndarray, np.ndarray]:
     """The evaluations of a run and its continuations, one curve: each continuation counts its steps from zero
-    (the zoo's ``-i`` resets the step count), so it is shifted by the steps before it."""
-    timesteps, returns, offset = [], [], 0
+    (the zoo's ``-i`` resets the step count), so it is shifted by the steps before it (the first by ``offset``)."""
+    timesteps, returns = [], []
     for zip_path in segments:
         evaluations = np.load(zip_path.parent / "evaluations.npz")
         timesteps.append(evaluations["timesteps"] + offset)
@@ -152,11 +201,23 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--out", type=pathlib.Path, default=ROOT / "runs" / "pretrain")
     parser.add_argument("--extend", type=int, default=0, help="continue the finished run for this many more steps")
+    parser.add_argument(
+        "--continue-committed",
+        type=int,
+        default=0,
+        metavar="STEPS",
+        help="continue the committed zip for STEPS more steps (its JSON keeps the curve; repeatable)",
+    )
     parser.add_argument("--force", action="store_true", help="commit the zip even if the curve has not plateaued")
     parser.add_argument("--algo", choices=["ppo", "ppo_lstm"], default="ppo", help="ppo_lstm: the LSTM pi_0 (RecurrentPPO)")
     args = parser.parse_args()
-    record = pretrain(
-        args.game, args.steps, args.out, args.eval_freq, args.eval_episodes, args.seed, args.force, args.extend, args.algo
-    )
+    if args.continue_committed:
+        record = continue_committed(
+            args.game, args.continue_committed, args.out, args.eval_freq, args.eval_episodes, args.force, args.algo
+        )
+    else:
+        record = pretrain(
+            args.game, args.steps, args.out, args.eval_freq, args.eval_episodes, args.seed, args.force, args.extend, args.algo
+        )
     print(json.dumps(record["plateau"], indent=2))
     print(f"wrote {pretrained_zip(args.game, args.algo)} and its curve (docs/pi0_*.png)")

@@ -48,6 +48,49 @@ def test_a_continued_pretraining_run_extends_the_curve(tmp_path):
     assert returns[:, 0].tolist() == [1.0, 2.0, 3.0, 4.0, 5.0]
 
 
+def _fake_continuation(out, done, task):
+    """A finished continuation of the committed TagFlicker pi_0 from ``done`` steps, as the zoo leaves it."""
+    folder = out / f"TagFlicker_from_{done}" / "ppo" / "rlhg-TagFlicker-v0_1"
+    folder.mkdir(parents=True)
+    (folder / "rlhg-TagFlicker-v0.zip").write_bytes(f"continued from {done}".encode())
+    steps = np.arange(1, len(task) + 1) * 1000
+    np.savez(folder / "evaluations.npz", timesteps=steps, results=np.stack([task, np.array(task) + 2.0], axis=1))
+
+
+def test_continuing_the_committed_pi0_appends_to_its_curve_until_it_plateaus(tmp_path, monkeypatch):
+    committed = tmp_path / "pretrained"
+    committed.mkdir()
+    (tmp_path / "docs").mkdir()
+    monkeypatch.setattr(tradeoff, "PRETRAINED_DIR", committed)
+    monkeypatch.setattr(pretrain, "PRETRAINED_DIR", committed)
+    monkeypatch.setattr(pretrain, "ROOT", tmp_path)
+    target = tradeoff.pretrained_zip("TagFlicker")
+    target.write_bytes(b"pi_0 at 8000 steps")
+    curve = {"timesteps": list(range(1000, 9000, 1000)), "task_mean": [1.0, 2, 3, 4, 5, 6, 7, 8]}  # no sems kept
+    target.with_suffix(".json").write_text(json.dumps({"game": "TagFlicker", "algo": "ppo", "seed": 0, "curve": curve}))
+    out = tmp_path / "runs"
+
+    _fake_continuation(out, 8000, [9.0, 10.0, 11.0, 12.0])  # still rising: refused, the committed zip untouched
+    with pytest.raises(RuntimeError, match="has not plateaued"):
+        pretrain.continue_committed("TagFlicker", 4000, out, 1000, 2)
+    assert target.read_bytes() == b"pi_0 at 8000 steps"
+
+    record = pretrain.continue_committed("TagFlicker", 4000, out, 1000, 2, force=True)
+    assert record["curve"]["timesteps"][-5:] == [8000, 9000, 10000, 11000, 12000]
+    assert record["curve"]["task_mean"][-4:] == [10.0, 11.0, 12.0, 13.0]  # the mean of the two episodes
+    assert record["curve"]["task_sem"][:8] == [None] * 8 and record["curve"]["task_sem"][-1] == pytest.approx(1 / 2**0.5)
+    assert record["continuations"] == [{"from_steps": 8000, "steps": 4000, "seed": 2}]
+    assert target.read_bytes() == b"continued from 8000"
+    assert json.loads(target.with_suffix(".json").read_text()) == record
+
+    _fake_continuation(out, 12000, [14.0] * 12)  # the second continuation, flat: plateaued, with the next seed
+    record = pretrain.continue_committed("TagFlicker", 12000, out, 1000, 2)
+    assert record["steps"] == 24000 and record["plateau"]["plateaued"]
+    assert [c["seed"] for c in record["continuations"]] == [2, 3]
+    assert target.read_bytes() == b"continued from 12000"
+    assert (tmp_path / "docs" / "pi0_TagFlicker.png").stat().st_size > 0
+
+
 def _write_behaviour(folder):
     agents = {"pi_0": {"distance_to_human": 0.6, "within_reach_together": 0.2}}
     agents["hre_alpha2"] = {"distance_to_human": 0.5, "within_reach_together": 0.25, "seeds": 5}
