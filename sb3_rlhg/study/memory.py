@@ -26,7 +26,7 @@ import numpy as np
 
 from sb3_rlhg.files import write_json_atomic
 from sb3_rlhg.study import runs
-from sb3_rlhg.study.frontier import hierarchical_bootstrap
+from sb3_rlhg.study.frontier import RETENTION, hierarchical_bootstrap, matched_retention_ratio, plot_frontiers, point_name
 from sb3_rlhg.study.summary import iqm_with_ci
 from sb3_rlhg.study.tradeoff import pretrained_zip
 
@@ -115,6 +115,7 @@ def summarize(out: pathlib.Path, seeds: list[int], reps: int = 2000, alphas: tup
             human = np.array([r["human_mean"] for r in by_seed.values()])
             task_iqm, task_ci = iqm_with_ci(task, reps)
             human_iqm, human_ci = iqm_with_ci(human, reps)
+            boot = hierarchical_bootstrap([_episodes(r) for r in by_seed.values()], reps, np.random.default_rng(0))
             entry["agents"][name] = {
                 "alpha": names[name],
                 "seeds": sorted(by_seed),
@@ -123,6 +124,9 @@ def summarize(out: pathlib.Path, seeds: list[int], reps: int = 2000, alphas: tup
                 "task_return_ci": task_ci,
                 "human_return_iqm": human_iqm,
                 "human_return_ci": human_ci,
+                # the mean over seeds of each seed's mean (the frontier's points), CIs over seeds and episodes
+                "mean": [float(task.mean()), float(human.mean())],
+                "mean_ci": np.percentile(boot, [2.5, 97.5], axis=0).T.tolist(),
                 "task_per_seed": task.tolist(),
                 "human_per_seed": human.tolist(),
             }
@@ -138,8 +142,27 @@ def summarize(out: pathlib.Path, seeds: list[int], reps: int = 2000, alphas: tup
                 ratio = np.mean([r["human_mean"] for r in records[name].values()]) / base_human
                 low, high = np.percentile(boot[:, 1] / base[:, 1], [2.5, 97.5])
                 entry["human_ratio"][name] = {"ratio": float(ratio), "ci": [float(low), float(high)]}
+        entry["matched_retention"] = _matched_retention(family, records, names, seeds, reps)
         summary["families"][family] = entry
     return summary
+
+
+def _matched_retention(family: str, records: dict, names: dict[str, float], seeds: list[int], reps: int) -> dict:
+    """Per method with every seed at every alpha: its human return at ``RETENTION`` of the family's continued task
+    return, along its frontier over the alphas, over the continued agent's (:func:`frontier.matched_retention_ratio`)."""
+    found = {}
+    for method in FAMILIES[family]:
+        if method == "ppo_continued":
+            continue
+        points = {0.0: f"{family}_ppo_continued"} | {
+            alpha: name for name, alpha in names.items() if name.removeprefix(f"{family}_").split("_alpha")[0] == method
+        }
+        if len(points) < 3 or any(sorted(records.get(name, {})) != sorted(seeds) for name in points.values()):
+            continue  # a frontier needs at least two alphas, each on every seed
+        episodes = {point_name(method, alpha): [_episodes(records[name][s]) for s in seeds] for alpha, name in points.items()}
+        alphas = sorted(alpha for alpha in points if alpha)
+        found[method] = matched_retention_ratio(episodes, method, alphas, reps=reps) | {"alphas": alphas}
+    return found
 
 
 def format_markdown(summary: dict) -> str:
@@ -164,35 +187,57 @@ def format_markdown(summary: dict) -> str:
                 f"| {agent['human_return_iqm']:.2f} [{agent['human_return_ci'][0]:.2f}, {agent['human_return_ci'][1]:.2f}] "
                 f"| {ratio_text} |"
             )
+    matched = [
+        (family, method, result)
+        for family, entry in summary["families"].items()
+        for method, result in entry.get("matched_retention", {}).items()
+    ]
+    if matched:
+        lines += [
+            "",
+            f"Human return at {RETENTION:.0%} of the family's continued task return, along each method's frontier over "
+            "the alphas (interpolated between them), over the continued agent's human return:",
+            "",
+            "| family | method | alphas | matched ratio [95 % CI] |",
+            "|---|---|---|---|",
+        ]
+        for family, method, result in matched:
+            alphas = ", ".join(f"{alpha:g}" for alpha in result["alphas"])
+            lines.append(
+                f"| {family} | {method} | {alphas} | {result['ratio']:.3f} [{result['ci'][0]:.3f}, {result['ci'][1]:.3f}] |"
+            )
     return "\n".join(lines) + "\n"
 
 
 def plot(summary: dict, path: pathlib.Path) -> None:
-    """Human return (left) and task return (right) of every agent, by family, with the IQM's 95 % CI."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(1, 2, figsize=(10, 3.6))
-    for axis, key, title in ((axes[0], "human_return", "human's return"), (axes[1], "task_return", "task return")):
-        labels, means, errors, colours = [], [], [[], []], []
-        for family, entry in summary["families"].items():
-            for name, agent in entry["agents"].items():
-                mean, (low, high) = agent[f"{key}_iqm"], agent[f"{key}_ci"]
-                labels.append(name.removeprefix(f"{family}_").replace("ppo_continued", "continued") + f"\n({family})")
-                means.append(mean)
-                errors[0].append(mean - low)
-                errors[1].append(high - mean)
-                colours.append("#6b8fc7" if family == "ff" else "#d98b3a")
-        axis.bar(range(len(means)), means, yerr=errors, capsize=4, color=colours)
-        axis.set_xticks(range(len(means)), labels, fontsize=8)
-        axis.set_title(title)
-    alphas = ", ".join(f"{a:g}" for a in summary["alphas"])
-    fig.suptitle(f"{summary['env']}, alpha {alphas}: IQM over seeds, 95 % CI (blue feed-forward, orange LSTM)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    """Task (x) against human return (y): per family and method, a line from the family's continued agent through
+    its alphas, with 95 % CIs over seeds and episodes, and each family's pi_0."""
+    frontiers, cis, labels, extra = {}, {}, {}, {}
+    for family, entry in summary["families"].items():
+        agents = entry["agents"]
+        continued = agents.get(f"{family}_ppo_continued")
+        if continued is None:
+            continue
+        for method in FAMILIES[family]:
+            if method == "ppo_continued":
+                continue
+            points = sorted(
+                (agent["alpha"], agent)
+                for name, agent in agents.items()
+                if name.removeprefix(f"{family}_").split("_alpha")[0] == method
+            )
+            if not points:
+                continue
+            line = [continued] + [agent for _, agent in points]
+            frontiers[f"{family} {method}"] = np.array([agent["mean"] for agent in line])
+            cis[f"{family} {method}"] = np.array([agent["mean_ci"] for agent in line])
+            labels[f"{family} {method}"] = ["0"] + [f"{alpha:g}" for alpha, _ in points]
+        if "pi_0" in entry:
+            pi0 = entry["pi_0"]
+            point = (pi0["task_mean"], pi0["human_mean"])
+            extra[f"{family} pi_0"] = (point, ((point[0], point[0]), (point[1], point[1])))
+    title = f"{summary['env']}, {summary['partner']}: frontiers over alpha (0: continued)"
+    plot_frontiers(frontiers, cis, str(path), title, extra=extra, point_labels=labels)
 
 
 def main(argv: list[str] | None = None) -> dict | None:

@@ -60,3 +60,27 @@ def test_runs_at_several_alphas_keep_alpha_2s_names_and_start_from_the_familys_p
     ]
     assert all(r.pretrained == tmp_path / "ppo_lstm.zip" and r.steps == 60_000 and r.seed == 3 for r in found)
     assert found[4].params["human_advantage"] == "gain"
+
+
+def test_matched_retention_follows_each_familys_frontier_over_the_alphas(tmp_path):
+    # constant episodes, so the bootstrap has no spread: continued (15, 3); RLHG alpha 1 (15, 4), alpha 2 (13, 5).
+    # At 95 % of 15 = 14.25 the frontier crosses between alphas 1 and 2 at human 4 + 0.75 / 2 = 4.375.
+    levels = {"ppo_continued": (15.0, 3.0), "hre_alpha1": (15.0, 3.0), "hre": (14.0, 9.0)}
+    levels |= {"rlhg_alpha1": (15.0, 4.0), "rlhg": (13.0, 5.0)}
+    for seed in range(3):
+        for name, (task, human) in levels.items():
+            write_eval(tmp_path, seed, f"lstm_{name}", [task] * 20, [human] * 20)
+    write_eval(tmp_path, 0, "ff_ppo_continued", [15.0] * 20, [3.0] * 20)
+    write_eval(tmp_path, 0, "ff_rlhg_alpha1", [15.0] * 20, [3.0] * 20)  # one alpha only: no frontier
+    summary = memory.summarize(tmp_path, [0, 1, 2], reps=100, alphas=(1.0, 2.0))
+    matched = summary["families"]["lstm"]["matched_retention"]
+    assert matched["rlhg"]["ratio"] == pytest.approx(4.375 / 3) and matched["rlhg"]["ci"] == pytest.approx([4.375 / 3] * 2)
+    # HRE's alpha 2 (14, 9) is below the retained task: only the crossing counts, 3 + 0.75 * 6 = 7.5
+    assert matched["hre"]["ratio"] == pytest.approx(7.5 / 3)
+    assert matched["rlhg"]["alphas"] == [1.0, 2.0]
+    assert summary["families"]["ff"]["matched_retention"] == {}
+    assert summary["families"]["lstm"]["agents"]["lstm_rlhg"]["mean"] == [13.0, 5.0]
+    table = memory.format_markdown(summary)
+    assert "| lstm | rlhg | 1, 2 | 1.458 [1.458, 1.458] |" in table
+    memory.plot(summary, tmp_path / "frontiers.png")
+    assert (tmp_path / "frontiers.png").read_bytes().startswith(b"\x89PNG")
