@@ -9,11 +9,12 @@ with the same PPO settings, the same continuation budget and the same evaluation
 
 Every agent of a seed plays the same 200 episodes with the novice (seeded from ``10_000 + seed``); each family's
 pi_0 plays 200 from 90,000. The comparison: per family, each method's human return over its own continued
-agent's (the 95 % CI resamples seeds and, within seeds, episodes), and the two families side by side.
+agent's (the 95 % CI resamples seeds and, within seeds, episodes), and, with two alphas or more, each method's human
+return at 95 % of its continued agent's task return along its frontier over the alphas, over the continued agent's.
 
-    python scripts/study_memory.py --families lstm --seeds 0 1 2 3 4      # one family per process on 2 cores
-    python scripts/study_memory.py --alphas 0.5 1 2 4                     # the trade-off curves (alpha 2's runs kept)
-    python scripts/study_memory.py --summarize-only --publish             # results/memory.json, docs/results_memory.md
+    python scripts/study_memory.py --families lstm --alphas 2 4 --seeds 0 1 2   # one family per process on 2 cores
+    python scripts/study_memory.py --alphas 0.5 1 2 4                           # more points (finished runs kept)
+    python scripts/study_memory.py --summarize-only --publish --alphas 2 4      # results/memory.json, docs/results_memory.md
 """
 
 from __future__ import annotations
