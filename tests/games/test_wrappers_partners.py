@@ -99,6 +99,65 @@ def test_policy_partner_load_matches_model(tmp_path: Any) -> None:
         env.step({"adversary_1": 0})
 
 
+def test_a_recurrent_policy_partner_carries_its_lstm_state_and_starts_afresh_each_episode(tmp_path: Any) -> None:
+    from sb3_contrib import RecurrentPPO
+
+    model = RecurrentPPO("MlpLstmPolicy", SpacesEnv(12, 5), policy_kwargs={"lstm_hidden_size": 8}, seed=0, device="cpu")
+    with th.no_grad():  # large weights, so the state changes the actions
+        for parameter in model.policy.parameters():
+            parameter.mul_(4.0)
+    path = tmp_path / "tag_lstm.zip"
+    model.save(path)
+    partner = PolicyPartner.load(str(path))
+    assert partner.recurrent and "recurrent" in repr(partner)
+    obs = np.random.default_rng(0).normal(size=(40, 12)).astype(np.float32) * 3
+
+    def reference(observations: np.ndarray, carry: bool = True) -> list[int]:  # RecurrentPPO's own predict
+        state, start, actions = None, np.ones(1, dtype=bool), []
+        for o in observations:
+            action, state = model.predict(o, state=state, episode_start=start, deterministic=True)
+            actions.append(int(action))
+            start = np.array([not carry])
+        return actions
+
+    partner.reset(seed=0)
+    ours = [partner(o, {}) for o in obs]
+    assert ours == reference(obs) and ours != reference(obs, carry=False)  # the state is carried, and it matters
+    [partner(o, {}) for o in obs[::-1]]
+    assert [partner(o, {}) for o in obs] != ours  # without a reset the state goes on
+    partner.reset(seed=0)  # a reset starts afresh
+    assert [partner(o, {}) for o in obs] == ours
+    # fresh(): another game with its own state over the same weights
+    one, two = partner.fresh(), partner.fresh()
+    assert one.policy is two.policy
+    for o in obs[:20]:
+        one(o, {})
+    assert [two(o, {}) for o in obs] == ours
+    # sampled actions come from the partner's own seeded sampler
+    sampler = PolicyPartner.load(str(path), deterministic=False)
+    draws = []
+    for _ in range(2):
+        sampler.reset(seed=3)
+        draws.append([sampler(o, {}) for o in obs])
+    assert draws[0] == draws[1] and len(set(draws[0])) > 1
+
+
+def test_each_env_of_a_vec_env_gets_its_own_copy_of_a_recurrent_partner(tmp_path: Any) -> None:
+    from sb3_contrib import RecurrentPPO
+    from stable_baselines3.common.env_util import make_vec_env
+
+    model = RecurrentPPO("MlpLstmPolicy", SpacesEnv(12, 5), policy_kwargs={"lstm_hidden_size": 8}, seed=0, device="cpu")
+    model.save(tmp_path / "lstm.zip")
+    recurrent = PolicyPartner.load(str(tmp_path / "lstm.zip"))
+    env = make_vec_env("rlhg/Tag-v0", n_envs=2, env_kwargs={"partner": recurrent, "max_cycles": 5})
+    seats = [inner.embedded.partner for inner in env.get_attr("unwrapped")]
+    assert seats[0] is not seats[1] and seats[0] is not recurrent and seats[0].policy is recurrent.policy
+    PPO("MlpPolicy", SpacesEnv(12, 5), device="cpu").save(tmp_path / "ff.zip")
+    feed_forward = PolicyPartner.load(str(tmp_path / "ff.zip"))
+    env = make_vec_env("rlhg/Tag-v0", n_envs=2, env_kwargs={"partner": feed_forward, "max_cycles": 5})
+    assert all(inner.embedded.partner is feed_forward for inner in env.get_attr("unwrapped"))
+
+
 def test_policy_partner_never_unpickles(tmp_path: Any, monkeypatch: pytest.MonkeyPatch) -> None:
     model = PPO("MlpPolicy", SpacesEnv(12, 5), policy_kwargs={"net_arch": [8], "activation_fn": th.nn.ReLU}, device="cpu")
     path = tmp_path / "relu.zip"

@@ -284,3 +284,34 @@ def test_one_participant_cannot_play_in_two_windows_at_once(tmp_path):
                 second.receive_json()
             assert closed.value.code == 1008
             assert first.receive_json()["type"] == "frame"
+
+
+def test_a_recurrent_agent_plays_with_its_lstm_state_carried_through_the_game(tmp_path):
+    import gymnasium as gym
+    import torch as th
+    from sb3_contrib import RecurrentPPO
+
+    import wrappers  # noqa: F401  (registers the ids)
+
+    model = RecurrentPPO("MlpLstmPolicy", gym.make("rlhg/Tag-v0"), policy_kwargs={"lstm_hidden_size": 8}, seed=0)
+    with th.no_grad():  # large weights, so the state changes the actions
+        for parameter in model.policy.parameters():
+            parameter.mul_(4.0)
+    model.save(tmp_path / "lstm.zip")
+    client, store = make_client(tmp_path, agents=[tmp_path / "lstm.zip"], labels=["lstm"], games_per_agent=2)
+    with client:
+        token, _ = join(client, "p-1")
+        for _ in range(2):
+            play_game(client, token)
+    stateless = []
+    for game_id in (1, 2):  # each game's actions are RecurrentPPO's own, its state carried from the game's start
+        steps = store.game_steps([game_id])
+        state, start, expected = None, np.ones(1, dtype=bool), []
+        for step in steps:
+            obs = np.frombuffer(step["ai_obs"], np.float32)
+            action, state = model.predict(obs, state=state, episode_start=start, deterministic=True)
+            expected.append(int(action))
+            stateless.append(int(model.predict(obs, episode_start=np.ones(1, dtype=bool), deterministic=True)[0]))
+            start = np.zeros(1, dtype=bool)
+        assert [s["ai_action"] for s in steps] == expected and len(expected) == 12
+    assert stateless != [s["ai_action"] for s in store.game_steps([1, 2])]  # the state mattered

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 from typing import Any
 
 import numpy as np
@@ -16,7 +17,10 @@ class PolicyPartner:
     """A Stable-Baselines3 policy playing the human's seat (e.g. a frozen copy of a pretrained agent).
 
     The policy sees the seat's observation flattened to float32; if it was trained with a task gate
-    (see :func:`wrappers.embed.embed_partner`), pass ``gate`` to append that value.
+    (see :func:`wrappers.embed.embed_partner`), pass ``gate`` to append that value. A recurrent policy
+    (sb3-contrib's ``RecurrentActorCriticPolicy``, e.g. a RecurrentRLHG agent) carries its LSTM state from step to
+    step; ``reset``, which the seat calls at every episode start, starts it afresh. One game at a time per partner:
+    :meth:`fresh` gives another game its own state and sampler over the same weights.
 
     :param policy: an SB3 ``BasePolicy`` (or a model whose ``.policy`` is one)
     :param deterministic: use the most likely action instead of sampling (sampling uses the
@@ -40,6 +44,10 @@ class PolicyPartner:
             )
         self.name = type(self.policy).__name__
         self.rng = np.random.default_rng()
+        from sb3_contrib.common.recurrent.policies import RecurrentActorCriticPolicy
+
+        self.recurrent = isinstance(self.policy, RecurrentActorCriticPolicy)
+        self._lstm_states: tuple[Any, Any] | None = None  # (hidden, cell), each (n_layers, 1, hidden_size)
 
     @classmethod
     def load(
@@ -74,8 +82,16 @@ class PolicyPartner:
         return cls(policy, deterministic=deterministic, gate=gate)
 
     def reset(self, seed: int | None = None) -> None:
-        """Seed the partner's own action sampler (torch's global RNG is left alone: it is the learner's)."""
+        """Start an episode: seed the partner's own action sampler (torch's global RNG is left alone: it is the
+        learner's) and, for a recurrent policy, zero its LSTM state."""
         self.rng = np.random.default_rng(seed)
+        self._lstm_states = None
+
+    def fresh(self) -> PolicyPartner:
+        """Another partner over the same (frozen) policy, with its own sampler and LSTM state: one per game."""
+        other = copy.copy(self)
+        other.reset()
+        return other
 
     def check_spaces(self, seat: str, observation_space: spaces.Space, action_space: spaces.Space) -> None:
         """Raise ``ValueError`` if the policy's spaces do not fit the seat."""
@@ -99,6 +115,8 @@ class PolicyPartner:
         flat = np.asarray(obs, dtype=np.float32).reshape(-1)
         if self.gate is not None:
             flat = np.append(flat, np.float32(self.gate))
+        if self.recurrent:
+            return self._recurrent_action(flat)
         if self.deterministic:
             action, _ = self.policy.predict(flat, deterministic=True)
             return int(action)
@@ -107,8 +125,25 @@ class PolicyPartner:
             probs = self.policy.get_distribution(obs_tensor).distribution.probs[0].cpu().numpy().astype(np.float64)
         return int(self.rng.choice(len(probs), p=probs / probs.sum()))
 
+    def _recurrent_action(self, flat: np.ndarray) -> int:
+        import torch as th
+
+        if self._lstm_states is None:  # the episode's first step: the LSTM starts from zeros
+            zeros = th.zeros(self.policy.lstm_hidden_state_shape)
+            states, start = (zeros, zeros.clone()), th.ones(1)
+        else:
+            states, start = self._lstm_states, th.zeros(1)
+        obs_tensor, _ = self.policy.obs_to_tensor(flat)
+        with th.no_grad():
+            distribution, self._lstm_states = self.policy.get_distribution(obs_tensor, states, start)
+            if self.deterministic:
+                return int(distribution.get_actions(deterministic=True)[0])
+            probs = distribution.distribution.probs[0].cpu().numpy().astype(np.float64)
+        return int(self.rng.choice(len(probs), p=probs / probs.sum()))
+
     def __repr__(self) -> str:
-        return f"PolicyPartner({self.name}, deterministic={self.deterministic}, gate={self.gate})"
+        kind = ", recurrent" if self.recurrent else ""
+        return f"PolicyPartner({self.name}{kind}, deterministic={self.deterministic}, gate={self.gate})"
 
 
 class NoisyPartner:

@@ -67,7 +67,8 @@ def open_match(
 
 
 def load_agent(path: str | Path, deterministic: bool = True) -> PolicyPartner:
-    """An agent zip (PPO, HRE or RLHG; loaded without unpickling), with a clear error if it is not one."""
+    """An agent zip (PPO, HRE, RLHG or their recurrent versions; loaded without unpickling), with a clear error if
+    it is not one."""
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"Agent zip {path} does not exist")

@@ -136,7 +136,7 @@ class StudyServer:
             return
         agent_index, block, round_ = page["agent"], page["block"], page["round"]
         seed = protocol.game_seed(self.salt, participant["number"], round_)
-        policy = self.policies[agent_index]
+        policy = self.policies[agent_index].fresh()  # this game's own sampler (and LSTM state): games run at once
         env = await asyncio.to_thread(open_match, config.game, policy, partner, config.max_cycles)
         embedded = env.embedded
         seat_events: list[dict[str, Any]] = []
