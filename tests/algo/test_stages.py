@@ -56,12 +56,19 @@ def test_the_modes_that_share_an_expected_gradient_learn_alike_and_the_outcome_m
     (docs/findings.md): after 30k steps, LEAVE-when-reachable 0.97-0.99 for gain and hre, 0.53-0.74 for positive_gain.
     """
     hyperparameters = {"n_steps": 256, "batch_size": 256, "n_epochs": 4, "learning_rate": 1e-3}
-    pretrained = PPO("MlpPolicy", make_vec_env(CoinShareEnv, n_envs=4, seed=0), seed=0, **hyperparameters).learn(40_000)
     obs, _ = CoinShareEnv().human_values(lambda o: np.full((len(o), 3), 1 / 3), 0.99)
     reachable = obs[:, 1] == 1.0
-    before = policy_probs(pretrained, obs)
-    # The self-centred agent takes the coins (TAKE beats LEAVE by only 1 - catch_prob, so not in every round).
-    assert before[reachable, LEAVE].mean() < 0.2 and before[~reachable, TAKE].min() > 0.9, before
+    # The start must be a self-centred agent that takes the coins. TAKE beats LEAVE by only 1 - catch_prob, so a
+    # 40k-step PPO does not always get there, and which seed does depends on the CPU's float rounding
+    # (docs/findings.md). Start from the first seed whose pi_0 does.
+    for pi0_seed in range(5):
+        env = make_vec_env(CoinShareEnv, n_envs=4, seed=pi0_seed)
+        pretrained = PPO("MlpPolicy", env, seed=pi0_seed, **hyperparameters).learn(40_000)
+        before = policy_probs(pretrained, obs)
+        if before[reachable, LEAVE].mean() < 0.2 and before[~reachable, TAKE].min() > 0.9:
+            break
+    else:
+        pytest.fail(f"no self-centred pi_0 in 5 seeds; the last one's action probabilities: {before}")
 
     evaluation_env = make_vec_env(CoinShareEnv, n_envs=4, seed=1000)
     base = evaluate_human_gain(pretrained, evaluation_env, 200)
