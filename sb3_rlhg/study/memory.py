@@ -143,14 +143,15 @@ def summarize(out: pathlib.Path, seeds: list[int], reps: int = 2000, alphas: tup
                 ratio = np.mean([r["human_mean"] for r in records[name].values()]) / base_human
                 low, high = np.percentile(boot[:, 1] / base[:, 1], [2.5, 97.5])
                 entry["human_ratio"][name] = {"ratio": float(ratio), "ci": [float(low), float(high)]}
-        entry["matched_retention"] = _matched_retention(family, records, names, seeds, reps)
+        entry["matched_retention"] = _matched_retention(family, records, names, reps)
         summary["families"][family] = entry
     return summary
 
 
-def _matched_retention(family: str, records: dict, names: dict[str, float], seeds: list[int], reps: int) -> dict:
-    """Per method with every seed at every alpha: its human return at ``RETENTION`` of the family's continued task
-    return, along its frontier over the alphas, over the continued agent's (:func:`frontier.matched_retention_ratio`)."""
+def _matched_retention(family: str, records: dict, names: dict[str, float], reps: int) -> dict:
+    """Per method with at least two alphas: its human return at ``RETENTION`` of the family's continued task return,
+    along its frontier over the alphas, over the continued agent's (:func:`frontier.matched_retention_ratio`), on the
+    seeds that every point of the frontier has (at least two)."""
     found = {}
     for method in FAMILIES[family]:
         if method == "ppo_continued":
@@ -158,11 +159,12 @@ def _matched_retention(family: str, records: dict, names: dict[str, float], seed
         points = {0.0: f"{family}_ppo_continued"} | {
             alpha: name for name, alpha in names.items() if name.removeprefix(f"{family}_").split("_alpha")[0] == method
         }
-        if len(points) < 3 or any(sorted(records.get(name, {})) != sorted(seeds) for name in points.values()):
-            continue  # a frontier needs at least two alphas, each on every seed
+        seeds = sorted(set.intersection(*(set(records.get(name, {})) for name in points.values())))
+        if len(points) < 3 or len(seeds) < 2:
+            continue
         episodes = {point_name(method, alpha): [_episodes(records[name][s]) for s in seeds] for alpha, name in points.items()}
         alphas = sorted(alpha for alpha in points if alpha)
-        found[method] = matched_retention_ratio(episodes, method, alphas, reps=reps) | {"alphas": alphas}
+        found[method] = matched_retention_ratio(episodes, method, alphas, reps=reps) | {"alphas": alphas, "seeds": seeds}
     return found
 
 
@@ -199,14 +201,13 @@ def format_markdown(summary: dict) -> str:
             f"Human return at {RETENTION:.0%} of the family's continued task return, along each method's frontier over "
             "the alphas (interpolated between them), over the continued agent's human return:",
             "",
-            "| family | method | alphas | matched ratio [95 % CI] |",
-            "|---|---|---|---|",
+            "| family | method | alphas | seeds | matched ratio [95 % CI] |",
+            "|---|---|---|---|---|",
         ]
         for family, method, result in matched:
             alphas = ", ".join(f"{alpha:g}" for alpha in result["alphas"])
-            lines.append(
-                f"| {family} | {method} | {alphas} | {result['ratio']:.3f} [{result['ci'][0]:.3f}, {result['ci'][1]:.3f}] |"
-            )
+            ratio = f"{result['ratio']:.3f} [{result['ci'][0]:.3f}, {result['ci'][1]:.3f}]"
+            lines.append(f"| {family} | {method} | {alphas} | {len(result['seeds'])} | {ratio} |")
     return "\n".join(lines) + "\n"
 
 

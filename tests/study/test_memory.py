@@ -70,17 +70,18 @@ def test_matched_retention_follows_each_familys_frontier_over_the_alphas(tmp_pat
     for seed in range(3):
         for name, (task, human) in levels.items():
             write_eval(tmp_path, seed, f"lstm_{name}", [task] * 20, [human] * 20)
+    write_eval(tmp_path, 3, "lstm_ppo_continued", [15.0] * 20, [1.0] * 20)  # a seed the alphas lack: not used
     write_eval(tmp_path, 0, "ff_ppo_continued", [15.0] * 20, [3.0] * 20)
     write_eval(tmp_path, 0, "ff_rlhg_alpha1", [15.0] * 20, [3.0] * 20)  # one alpha only: no frontier
-    summary = memory.summarize(tmp_path, [0, 1, 2], reps=100, alphas=(1.0, 2.0))
+    summary = memory.summarize(tmp_path, [0, 1, 2, 3], reps=100, alphas=(1.0, 2.0))
     matched = summary["families"]["lstm"]["matched_retention"]
     assert matched["rlhg"]["ratio"] == pytest.approx(4.375 / 3) and matched["rlhg"]["ci"] == pytest.approx([4.375 / 3] * 2)
     # HRE's alpha 2 (14, 9) is below the retained task: only the crossing counts, 3 + 0.75 * 6 = 7.5
     assert matched["hre"]["ratio"] == pytest.approx(7.5 / 3)
-    assert matched["rlhg"]["alphas"] == [1.0, 2.0]
+    assert matched["rlhg"]["alphas"] == [1.0, 2.0] and matched["rlhg"]["seeds"] == [0, 1, 2]
     assert summary["families"]["ff"]["matched_retention"] == {}
     assert summary["families"]["lstm"]["agents"]["lstm_rlhg"]["mean"] == [13.0, 5.0]
     table = memory.format_markdown(summary)
-    assert "| lstm | rlhg | 1, 2 | 1.458 [1.458, 1.458] |" in table
+    assert "| lstm | rlhg | 1, 2 | 3 | 1.458 [1.458, 1.458] |" in table
     memory.plot(summary, tmp_path / "frontiers.png")
     assert (tmp_path / "frontiers.png").read_bytes().startswith(b"\x89PNG")
