@@ -73,11 +73,30 @@ def _zoo_cmd(
     return cmd + ["--eval-freq", str(eval_freq), "--eval-episodes", str(eval_episodes), "--n-eval-envs", "4"]
 
 
-def _run(cmd: list, folder: pathlib.Path, label: str) -> None:
-    print(f"[{time.strftime('%H:%M:%S')}] {label}: {' '.join(cmd[1:])}", flush=True)
+def _label(game: str, algo: str) -> str:
+    """The pi_0's name in run folders and plots: the game, with ``-lstm`` for the recurrent one."""
+    return game if algo == "ppo" else f"{game}-lstm"
+
+
+def _train_once(cmd: list, folder: pathlib.Path, game: str, algo: str, what: str) -> pathlib.Path:
+    """Run the zoo ``cmd`` into ``folder`` unless its final zip is there (a crashed run's folder is cleared first);
+    return that zip."""
+    name = GAMES[game]["env"].replace("/", "-")
+    final = folder / algo / f"{name}_1" / f"{name}.zip"
+    if final.exists():
+        return final
+    if folder.exists():
+        shutil.rmtree(folder)
+    print(f"[{time.strftime('%H:%M:%S')}] {what}: {' '.join(cmd[1:])}", flush=True)
     folder.mkdir(parents=True)
     with open(folder / "train.log", "w") as log:
         subprocess.run(cmd, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT, check=True)
+    return final
+
+
+def _mean_sem(returns: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per evaluation (rows of ``returns``): the mean task return and its standard error over the episodes."""
+    return returns.mean(axis=1), returns.std(axis=1) / np.sqrt(returns.shape[1])
 
 
 def pretrain(
@@ -95,29 +114,19 @@ def pretrain(
     check the plateau on the whole curve, commit the final zip and its curve. ``algo="ppo_lstm"``: the LSTM pi_0
     (RecurrentPPO), committed beside the feed-forward one with the suffix ``-lstm``."""
     env_id = GAMES[game]["env"]
-    name = env_id.replace("/", "-")
-    label = game if algo == "ppo" else f"{game}-lstm"
+    label = _label(game, algo)
     folder = out / label
-    final = folder / algo / f"{name}_1" / f"{name}.zip"
-    if not final.exists():
-        if folder.exists():
-            shutil.rmtree(folder)
-        _run(_zoo_cmd(env_id, steps, folder, seed, eval_freq, eval_episodes, algo), folder, f"{label} pi_0")
-    segments = [final]
+    cmd = _zoo_cmd(env_id, steps, folder, seed, eval_freq, eval_episodes, algo)
+    segments = [_train_once(cmd, folder, game, algo, f"{label} pi_0")]
     if extend:
         more = folder / f"extend_{extend}"
-        extended = more / algo / f"{name}_1" / f"{name}.zip"
-        if not extended.exists():
-            if more.exists():
-                shutil.rmtree(more)
-            cmd = _zoo_cmd(env_id, extend, more, seed + 1, eval_freq, eval_episodes, algo) + ["-i", str(final)]
-            _run(cmd, more, f"{label} pi_0, {extend} more steps")
-        segments.append(extended)
+        cmd = _zoo_cmd(env_id, extend, more, seed + 1, eval_freq, eval_episodes, algo) + ["-i", str(segments[0])]
+        segments.append(_train_once(cmd, more, game, algo, f"{label} pi_0, {extend} more steps"))
     timesteps, returns = _curve(segments)
     record = {"game": game, "env": env_id, "algo": algo, "seed": seed}
     if extend:
         record["extended_by"] = extend
-    mean, sem = returns.mean(axis=1), returns.std(axis=1) / np.sqrt(returns.shape[1])
+    mean, sem = _mean_sem(returns)
     return _commit(record, timesteps, mean, sem, segments[-1], label, force)
 
 
@@ -134,21 +143,16 @@ def continue_committed(
     done = int(curve["timesteps"][-1])
     continuations = record.get("continuations", [])
     seed = int(record["seed"]) + 2 + len(continuations)  # seed + 1 was --extend's
-    label = game if algo == "ppo" else f"{game}-lstm"
-    name = GAMES[game]["env"].replace("/", "-")
+    label = _label(game, algo)
     folder = out / f"{label}_from_{done}"
-    final = folder / algo / f"{name}_1" / f"{name}.zip"
-    if not final.exists():
-        if folder.exists():
-            shutil.rmtree(folder)
-        cmd = _zoo_cmd(GAMES[game]["env"], steps, folder, seed, eval_freq, eval_episodes, algo) + ["-i", str(target)]
-        _run(cmd, folder, f"{label} pi_0 (committed, {done} steps), {steps} more steps")
+    cmd = _zoo_cmd(GAMES[game]["env"], steps, folder, seed, eval_freq, eval_episodes, algo) + ["-i", str(target)]
+    final = _train_once(cmd, folder, game, algo, f"{label} pi_0 (committed, {done} steps), {steps} more steps")
     new_steps, returns = _curve([final], offset=done)
     # records written before continuations existed kept the means only: their standard errors are unknown (None)
     old_sem = [np.nan if value is None else value for value in curve.get("task_sem", [None] * len(curve["task_mean"]))]
     timesteps = np.concatenate([curve["timesteps"], new_steps])
-    mean = np.concatenate([curve["task_mean"], returns.mean(axis=1)])
-    sem = np.concatenate([old_sem, returns.std(axis=1) / np.sqrt(returns.shape[1])])
+    new_mean, new_sem = _mean_sem(returns)
+    mean, sem = np.concatenate([curve["task_mean"], new_mean]), np.concatenate([old_sem, new_sem])
     record["continuations"] = continuations + [{"from_steps": done, "steps": steps, "seed": seed}]
     return _commit(record, timesteps, mean, sem, final, label, force)
 

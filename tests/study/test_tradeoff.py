@@ -2,6 +2,7 @@
 evaluation files with known contents."""
 
 import json
+import sys
 
 import numpy as np
 import pytest
@@ -46,6 +47,18 @@ def test_a_continued_pretraining_run_extends_the_curve(tmp_path):
     timesteps, returns = pretrain._curve(segments)
     assert timesteps.tolist() == [500, 1000, 1500, 2000, 2500]  # the continuation's steps count on from 1000
     assert returns[:, 0].tolist() == [1.0, 2.0, 3.0, 4.0, 5.0]
+
+
+def test_a_pretraining_step_reuses_a_finished_run_and_clears_a_crashed_one(tmp_path):
+    folder = tmp_path / "TagFlicker"
+    final = folder / "ppo" / "rlhg-TagFlicker-v0_1" / "rlhg-TagFlicker-v0.zip"
+    (folder / "leftover").mkdir(parents=True)  # a crashed run: a folder without its final zip
+    write_zip = f"import pathlib; p = pathlib.Path({str(final)!r}); p.parent.mkdir(parents=True); p.write_text('trained')"
+    assert pretrain._train_once([sys.executable, "-c", write_zip], folder, "TagFlicker", "ppo", "test") == final
+    assert final.read_text() == "trained" and not (folder / "leftover").exists()
+    assert (folder / "train.log").is_file()
+    fail = [sys.executable, "-c", "raise SystemExit(1)"]  # a finished run is not trained again
+    assert pretrain._train_once(fail, folder, "TagFlicker", "ppo", "test") == final and final.read_text() == "trained"
 
 
 def _fake_continuation(out, done, task):
