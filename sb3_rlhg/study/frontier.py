@@ -144,6 +144,7 @@ def plot_frontiers(
     title: str,
     extra: Mapping | None = None,
     point_labels: Mapping[str, Sequence[str]] | None = None,
+    bounds: Mapping[str, float] | None = None,
 ) -> None:
     """
     Task (x) against human return (y), one line per method through its alphas, 95 % CIs on both axes.
@@ -152,6 +153,7 @@ def plot_frontiers(
     :param cis: per method, ``(n_points, 2, 2)``: per point, the (low, high) of task and of human
     :param extra: single labelled points, ``{label: ((task, human), ((task_low, task_high), (human_low, human_high)))}``
     :param point_labels: per method, a label for each point (e.g. its alpha)
+    :param bounds: labelled task returns drawn as dotted vertical lines (e.g. the matched-retention bound)
     """
     import matplotlib
 
@@ -171,6 +173,19 @@ def plot_frontiers(
         yerr = np.abs(np.array(ci[1]) - point[1]).reshape(2, 1)
         axis.errorbar([point[0]], [point[1]], xerr=xerr, yerr=yerr, marker="s", color="black", capsize=3, linestyle="")
         axis.annotate(label, point, textcoords="offset points", xytext=(6, -12))
+    for label, task in (bounds or {}).items():
+        axis.axvline(task, color="grey", linestyle=":", linewidth=1)
+        axis.annotate(
+            label,
+            (task, 1),
+            xycoords=("data", "axes fraction"),
+            xytext=(3, -12),
+            textcoords="offset points",
+            fontsize=8,
+            color="grey",
+            rotation=90,
+            va="top",
+        )
     save_task_human_figure(fig, axis, title, path)
 
 

@@ -215,13 +215,14 @@ def format_markdown(summary: dict) -> str:
 
 def plot(summary: dict, path: pathlib.Path) -> None:
     """Task (x) against human return (y): per family and method, a line from the family's continued agent through
-    its alphas, with 95 % CIs over seeds and episodes, and each family's pi_0."""
-    frontiers, cis, labels, extra = {}, {}, {}, {}
+    its alphas, with 95 % CIs over seeds and episodes, each family's pi_0 and its matched-retention bound."""
+    frontiers, cis, labels, extra, bounds = {}, {}, {}, {}, {}
     for family, entry in summary["families"].items():
         agents = entry["agents"]
         continued = agents.get(f"{family}_ppo_continued")
         if continued is None:
             continue
+        bounds[f"{RETENTION:.0%} of {family} continued"] = RETENTION * continued["mean"][0]
         for method in FAMILIES[family]:
             if method == "ppo_continued":
                 continue
@@ -241,7 +242,7 @@ def plot(summary: dict, path: pathlib.Path) -> None:
             point = (pi0["task_mean"], pi0["human_mean"])
             extra[f"{family} pi_0"] = (point, ((point[0], point[0]), (point[1], point[1])))
     title = f"{summary['env']}, {summary['partner']}: frontiers over alpha (0: continued)"
-    plot_frontiers(frontiers, cis, str(path), title, extra=extra, point_labels=labels)
+    plot_frontiers(frontiers, cis, str(path), title, extra=extra, point_labels=labels, bounds=bounds)
 
 
 def main(argv: list[str] | None = None) -> dict | None:

@@ -60,3 +60,14 @@ def test_plot_frontiers_writes_a_picture(tmp_path):
     pi_0 = {"pi_0": ((10.5, 3.0), ((10.3, 10.7), (2.8, 3.2)))}
     frontier.plot_frontiers({"hre": points}, {"hre": ci}, str(path), "Tag", pi_0)
     assert path.stat().st_size > 10_000
+
+
+def test_plot_frontiers_draws_the_bounds_it_is_given(tmp_path, monkeypatch):
+    drawn = {}
+    monkeypatch.setattr(frontier, "save_task_human_figure", lambda fig, axis, title, path: drawn.update(axis=axis))
+    points = np.array([[10.0, 4.0], [9.5, 6.0]])
+    ci = np.stack([[[p[0] - 0.2, p[0] + 0.2], [p[1] - 0.3, p[1] + 0.3]] for p in points])
+    frontier.plot_frontiers({"hre": points}, {"hre": ci}, str(tmp_path / "f.png"), "Tag", bounds={"95 % of ppo": 9.5})
+    vertical = [line.get_xdata() for line in drawn["axis"].get_lines() if line.get_linestyle() == ":"]
+    assert len(vertical) == 1 and list(vertical[0]) == [9.5, 9.5]
+    assert "95 % of ppo" in [text.get_text() for text in drawn["axis"].texts]
