@@ -54,6 +54,11 @@ def run_name(family: str, method: str, alpha: float = ALPHA) -> str:
     return base if method == "ppo_continued" or alpha == ALPHA else f"{base}_alpha{alpha:g}"
 
 
+def method_of(family: str, name: str) -> str:
+    """The method of one of ``family``'s run names: ``lstm_rlhg_alpha4`` -> ``rlhg``."""
+    return name.removeprefix(f"{family}_").split("_alpha")[0]
+
+
 def run_names(family: str, alphas: tuple[float, ...] = (ALPHA,)) -> dict[str, float]:
     """The family's run names, each with its alpha (0 for the continued agent), continued first."""
     names = {run_name(family, "ppo_continued"): 0.0}
@@ -67,7 +72,7 @@ def memory_runs(family: str, seed: int, steps: int, alphas: tuple[float, ...] = 
     start = pretrained_zip(GAME, PI0_ALGO[family])
     found = []
     for name, alpha in run_names(family, alphas).items():
-        method = name.removeprefix(f"{family}_").split("_alpha")[0]
+        method = method_of(family, name)
         algo, params = FAMILIES[family][method]
         params = {**params, **({"alpha": alpha} if method != "ppo_continued" else {})}
         found.append(runs.Run(GAME, seed, name, algo, params, start_from_pretrained=True, pretrained=start, steps=steps))
@@ -159,7 +164,7 @@ def _matched_retention(family: str, records: dict, names: dict[str, float], reps
         if method == "ppo_continued":
             continue
         points = {0.0: f"{family}_ppo_continued"} | {
-            alpha: name for name, alpha in names.items() if name.removeprefix(f"{family}_").split("_alpha")[0] == method
+            alpha: name for name, alpha in names.items() if method_of(family, name) == method
         }
         seeds = sorted(set.intersection(*(set(records.get(name, {})) for name in points.values())))
         if len(points) < 3 or len(seeds) < 2:
@@ -226,11 +231,7 @@ def plot(summary: dict, path: pathlib.Path) -> None:
         for method in FAMILIES[family]:
             if method == "ppo_continued":
                 continue
-            points = sorted(
-                (agent["alpha"], agent)
-                for name, agent in agents.items()
-                if name.removeprefix(f"{family}_").split("_alpha")[0] == method
-            )
+            points = sorted((agent["alpha"], agent) for name, agent in agents.items() if method_of(family, name) == method)
             if not points:
                 continue
             line = [continued] + [agent for _, agent in points]

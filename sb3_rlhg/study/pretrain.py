@@ -20,7 +20,7 @@ import time
 import numpy as np
 
 from sb3_rlhg.files import atomic_open, write_json_atomic
-from sb3_rlhg.study.runs import GAMES, ROOT, STUDY_CONFIGS
+from sb3_rlhg.study.runs import GAMES, ROOT, STUDY_CONFIGS, zoo_zip
 from sb3_rlhg.study.tradeoff import PRETRAINED_DIR, pretrained_zip
 
 
@@ -81,8 +81,7 @@ def _label(game: str, algo: str) -> str:
 def _train_once(cmd: list, folder: pathlib.Path, game: str, algo: str, what: str) -> pathlib.Path:
     """Run the zoo ``cmd`` into ``folder`` unless its final zip is there (a crashed run's folder is cleared first);
     return that zip."""
-    name = GAMES[game]["env"].replace("/", "-")
-    final = folder / algo / f"{name}_1" / f"{name}.zip"
+    final = zoo_zip(folder, algo, GAMES[game]["env"])
     if final.exists():
         return final
     if folder.exists():

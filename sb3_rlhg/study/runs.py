@@ -159,9 +159,14 @@ def _cli_value(value: object) -> str:
     return f"'{value}'" if isinstance(value, str) else repr(value)
 
 
+def zoo_zip(folder: pathlib.Path, algo: str, env_id: str) -> pathlib.Path:
+    """Where the zoo's ``-f folder`` run of ``algo`` on ``env_id`` leaves its final model."""
+    name = env_id.replace("/", "-")
+    return folder / algo / f"{name}_1" / f"{name}.zip"
+
+
 def final_zip(run: Run, out: pathlib.Path) -> pathlib.Path:
-    env_id = GAMES[run.game]["env"]
-    return run.folder(out) / run.algo / f"{env_id.replace('/', '-')}_1" / f"{env_id.replace('/', '-')}.zip"
+    return zoo_zip(run.folder(out), run.algo, GAMES[run.game]["env"])
 
 
 def command(run: Run, out: pathlib.Path, scale: float) -> list[str]:
