@@ -210,3 +210,86 @@ def format_table(summary: dict[str, dict[str, float]], n_seeds: int, reference: 
         )
     lines.append(f"(human gain: human return minus {reference}'s; ratios: to {reference}'s, seed by seed)")
     return "\n".join(lines)
+
+
+@dataclass(frozen=True)
+class Difference:
+    """An agent's mean return minus the reference agent's, with its 95 % CI.
+
+    :param agent: the agent compared
+    :param metric: ``"task"`` or ``"human"`` return
+    :param mean: the difference of the means per episode
+    :param low: the CI's lower end
+    :param high: the CI's upper end
+    :param over: what the CI is over (episodes of one seed, or seeds)
+    """
+
+    agent: str
+    metric: str
+    mean: float
+    low: float
+    high: float
+    over: str
+
+    @property
+    def distinguishable(self) -> bool:
+        """Whether the 95 % CI excludes 0."""
+        return bool(self.low > 0 or self.high < 0)
+
+    def __str__(self) -> str:
+        return f"{self.mean:+.2f} [{self.low:+.2f}, {self.high:+.2f}]"
+
+
+def difference(results: list[PipelineResult], agent: str, metric: str, reference: str = "ppo_continued") -> Difference:
+    """
+    ``agent``'s mean ``metric`` return minus ``reference``'s, with a 95 % CI: with one seed, Welch's normal
+    approximation over the two agents' evaluation episodes; with several, Student's t over the seeds' differences
+    (paired by seed: both agents started from that seed's ``pi_0``).
+    """
+    from scipy import stats
+
+    if len(results) == 1:
+        ours, theirs = getattr(results[0].returns[agent], metric), getattr(results[0].returns[reference], metric)
+        mean = float(ours.mean() - theirs.mean())
+        half = 1.96 * float(np.sqrt(ours.var(ddof=1) / len(ours) + theirs.var(ddof=1) / len(theirs)))
+        over = f"{len(ours)} episodes per agent, 1 seed"
+    else:
+        per_seed = np.array(
+            [getattr(r.returns[agent], metric).mean() - getattr(r.returns[reference], metric).mean() for r in results]
+        )
+        mean = float(per_seed.mean())
+        half = float(stats.t.ppf(0.975, len(per_seed) - 1) * per_seed.std(ddof=1) / np.sqrt(len(per_seed)))
+        over = f"{len(per_seed)} seeds, paired"
+    return Difference(agent, metric, mean, mean - half, mean + half, over)
+
+
+def verdict(results: list[PipelineResult], agent: str, reference: str = "ppo_continued") -> str:
+    """One line: ``agent``'s human and task return against ``reference``'s, and whether the human difference is told
+    apart from none at this many episodes and seeds."""
+    human, task = difference(results, agent, "human", reference), difference(results, agent, "task", reference)
+    line = f"{agent} vs {reference}: human return {human}, task return {task} (95 % CIs over {human.over}): "
+    if not human.distinguishable:
+        more = "more seeds (--seeds 0 1 2 3 4)" if len(results) > 1 else "several seeds (--seeds 0 1 2 3 4)"
+        return line + f"no human difference distinguishable at this many episodes and seeds; run {more} or episodes"
+    direction = "raised" if human.mean > 0 else "lowered"
+    cost = "at no distinguishable task cost" if not task.distinguishable else f"with the task return {task.mean:+.2f}"
+    return line + f"{agent} {direction} the human's return, {cost}"
+
+
+def explained_variance_meaning(value: float) -> str:
+    """What ``V_phi``'s explained variance after Stage I says about the gain that Stage II learns from."""
+    if not np.isfinite(value):
+        return "not measured (Stage I saw too little of the human)"
+    share = f"V_phi predicts {max(value, 0.0):.0%} of the variance of the human's returns under pi_0"
+    if value >= 0.7:
+        return f"{share}: the gain G^H - V_phi is mostly the agent's doing, a clean signal"
+    if value >= 0.3:
+        return (
+            f"{share}: the rest is in the gain as noise (the partner's own randomness, or a V_phi not yet fitted); "
+            "a longer Stage I (primitive_value_timesteps) shows which"
+        )
+    return (
+        f"{share}: little, so the gain is close to HRE's signal (the human's return minus a near-constant) and mostly "
+        "noise; run Stage I longer (primitive_value_timesteps) or check that the agent observes what the human's return "
+        "depends on"
+    )

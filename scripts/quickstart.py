@@ -21,11 +21,13 @@ import wrappers  # noqa: F401  (registers rlhg/Tag-v0)
 from sb3_rlhg.experiment import (
     QUICKSTART_CONFIGS,
     PipelineResult,
+    explained_variance_meaning,
     format_table,
     games_of,
     pipeline_from_zoo_configs,
     pretrain_and_finetune,
     summarize,
+    verdict,
 )
 from sb3_rlhg.plotting import plot_agent_comparison
 
@@ -70,11 +72,14 @@ def main() -> None:
     print()
     print(format_table(summary, len(results)))
     explained = [r.primitive_value_explained_variance for r in results]
+    per_seed = f" (per seed: {np.round(explained, 3).tolist()})" if len(explained) > 1 else ""
     print(
-        f"V_phi explained variance after Stage I: {np.mean(explained):.3f} (per seed: {np.round(explained, 3).tolist()}). "
-        "1 means V_phi predicts the human's return exactly, 0 no better than its mean; near or below 0, the gain "
-        "RLHG learns from is mostly noise (train Stage I longer)."
+        f"V_phi explained variance after Stage I: {np.mean(explained):.3f}{per_seed}. "
+        f"{explained_variance_meaning(float(np.mean(explained)))}."
     )
+    print("Verdict:")
+    for agent in ("rlhg", "hre"):
+        print(f"  {verdict(results, agent)}")
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "summary.json").write_text(json.dumps({"game": args.game, "seeds": args.seeds, "agents": summary}, indent=2))
     figure = args.out / "quickstart.png"

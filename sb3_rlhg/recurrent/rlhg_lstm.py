@@ -58,14 +58,18 @@ class RecurrentRLHG(HumanSide, RecurrentPPO):
     :param goal_weights: weights ``w`` of the K goals (default all ones)
     :param human_gamma: discount of the human return (default: ``gamma``)
     :param human_gae_lambda: lambda of the human lambda-return (default: ``gae_lambda``)
-    :param human_learning_rate: learning rate of the human value module's optimiser
-    :param human_n_epochs: epochs over each rollout for the human value module (default: ``n_epochs``)
+    :param human_learning_rate: learning rate of the human value module's optimiser. The default, 1e-3 with 10 Stage I
+        epochs, is the measured better setting: ``V_phi``'s explained variance on CoinShare was 0.83-0.87 with it and
+        0.16-0.32 with PPO's 3e-4 and 4 epochs (``docs/findings.md``)
+    :param human_n_epochs: epochs over each rollout for the human value module in Stage II (default: ``n_epochs``,
+        so that ``V_H`` and ``V_omega`` get as many passes as the task critic, which they are fitted beside)
     :param human_batch_size: minibatch size of the human value module (default: ``batch_size``)
     :param human_max_grad_norm: gradient clipping of the human value module
     :param human_net_arch: hidden layers of the ``V_phi`` trunk and of ``V_H``
     :param gain_net_arch: hidden layers of the ``V_omega`` head
     :param primitive_value_timesteps: Stage I length that ``learn`` uses for models made by ``from_pretrained``
-    :param primitive_value_epochs: epochs over each Stage I rollout (default: ``n_epochs``)
+    :param primitive_value_epochs: epochs over each Stage I rollout (default 10, see ``human_learning_rate``; ``None``:
+        ``n_epochs``). Stage I fits only ``V_phi`` on a frozen policy's data, so more epochs cost no policy drift
     :param warm_start_human_critic: at the end of Stage I, copy ``V_phi`` into ``V_H``
     :param kwargs: RecurrentPPO's hyperparameters (``learning_rate``, ``n_steps``, ``batch_size``, ...); its update is
         used unchanged, so the feed-forward RLHG's ``dual_clip`` is not available here
@@ -90,14 +94,14 @@ class RecurrentRLHG(HumanSide, RecurrentPPO):
         goal_weights: Sequence[float] | None = None,
         human_gamma: float | None = None,
         human_gae_lambda: float | None = None,
-        human_learning_rate: float = 3e-4,
+        human_learning_rate: float = 1e-3,
         human_n_epochs: int | None = None,
         human_batch_size: int | None = None,
         human_max_grad_norm: float = 0.5,
         human_net_arch: list[int] | None = None,
         gain_net_arch: list[int] | None = None,
         primitive_value_timesteps: int = 20_000,
-        primitive_value_epochs: int | None = None,
+        primitive_value_epochs: int | None = 10,
         warm_start_human_critic: bool = True,
         _init_setup_model: bool = True,
         **kwargs: Any,

@@ -39,7 +39,8 @@ def test_quickstart_end_to_end(tmp_path, game):
     # the table says what its numbers are, with a 95 % CI over the episodes of the one seed
     assert "Return per episode (mean, 95 % CI over the 2 episodes; 2 evaluation episodes per agent and seed)" in out
     assert "± 0.00" not in out
-    assert "V_phi explained variance after Stage I" in out and "1 means V_phi predicts" in out
+    assert "V_phi explained variance after Stage I" in out and "of the variance of the human's returns" in out
+    assert "rlhg vs ppo_continued: human return" in out and "hre vs ppo_continued: human return" in out
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert set(summary["agents"]) == {"ppo_pretrained", "ppo_continued", "rlhg", "hre"}
     png = (tmp_path / "quickstart.png").read_bytes()
@@ -78,35 +79,78 @@ def test_bench_throughput_compares_the_recurrent_pair_with_recurrent():
     assert 0.1 < float(lines[-1].rsplit(" ", 1)[1]) < 10
 
 
+def _episode_returns(rng, task: float, human: float, n: int = 50, task_sd: float = 2.0, human_sd: float = 1.0):
+    import numpy as np
+
+    from sb3_rlhg.evaluation import EpisodeReturns
+
+    h = rng.normal(human, human_sd, n)
+    return EpisodeReturns(rng.normal(task, task_sd, n), h, h[:, None], np.ones(n, bool), np.full(n, 100))
+
+
 def test_quickstart_figure_reads_well():
-    """Axes from 0, error bars on every bar, and legends that cover no bar."""
+    """Task and human return on panels of their own, each zoomed to its data; CIs on every point; legends cover nothing."""
     import matplotlib
 
     matplotlib.use("Agg")
     import numpy as np
 
-    from sb3_rlhg.evaluation import EpisodeReturns
     from sb3_rlhg.experiment import PipelineResult
     from sb3_rlhg.plotting import agent_comparison_figure
 
     rng = np.random.default_rng(0)
-
-    def returns(task: float, human: float) -> EpisodeReturns:
-        h = rng.normal(human, 1.0, 50)
-        return EpisodeReturns(rng.normal(task, 2.0, 50), h, h[:, None], np.ones(50, bool), np.full(50, 100))
-
-    result = PipelineResult(seed=0, returns={"ppo_pretrained": returns(20, 4), "rlhg": returns(19, 6), "hre": returns(21, 5)})
+    agents = {"ppo_continued": (23, 4.4), "rlhg": (22.8, 4.7), "hre": (23.1, 4.6)}
+    result = PipelineResult(seed=0, returns={name: _episode_returns(rng, *means) for name, means in agents.items()})
     fig = agent_comparison_figure([result], "test")
     fig.canvas.draw()
-    bars_axes, trade_off = fig.axes
-    assert bars_axes.get_ylim()[0] == 0 and trade_off.get_xlim()[0] == 0 and trade_off.get_ylim()[0] == 0
-    containers = bars_axes.containers
-    bar_containers = [c for c in containers if isinstance(c, matplotlib.container.BarContainer)]
-    assert len(bar_containers) == 2 and all(c.errorbar is not None for c in bar_containers)
-    caps = bar_containers[1].errorbar.lines[2][0].get_segments()  # human: the CI of 50 episodes, sd 1
-    np.testing.assert_allclose([seg[1, 1] - seg[0, 1] for seg in caps], 2 * 1.96 / np.sqrt(50), rtol=0.25)
+    task_axes, human_axes, trade_off = fig.axes
+    # zoomed: a human return of ~4.5 is not drawn on an axis that reaches the task's ~23, nor from 0
+    assert task_axes.get_ylim()[0] > 15 and human_axes.get_ylim()[1] < 10 and human_axes.get_ylim()[0] > 2
+    assert trade_off.get_xlim()[0] > 15 and trade_off.get_ylim()[0] > 2
+    for axes in (task_axes, human_axes):
+        low, high = axes.get_ylim()
+        assert high - low < 4, "the panel's range should be a few CIs, not the whole scale"
+    # human panel: the error bar of each agent is the 95 % CI of its 50 episodes (sd 1)
+    bars = [c for c in human_axes.containers if isinstance(c, matplotlib.container.ErrorbarContainer)]
+    assert len(bars) == 3
+    for container in bars:
+        (segment,) = container.lines[2][0].get_segments()
+        np.testing.assert_allclose(segment[1, 1] - segment[0, 1], 2 * 1.96 / np.sqrt(50), rtol=0.3)
     renderer = fig.canvas.get_renderer()
-    for axes in (bars_axes, trade_off):
+    for axes in (task_axes, human_axes, trade_off):
         legend = axes.get_legend().get_window_extent(renderer)
-        for patch in bars_axes.patches:
-            assert not legend.overlaps(patch.get_window_extent(renderer))
+        assert not legend.overlaps(axes.get_window_extent(renderer)), "legends sit below the axes"
+
+
+def test_verdict_says_whether_the_difference_is_distinguishable():
+    import numpy as np
+
+    from sb3_rlhg.experiment import PipelineResult, difference, explained_variance_meaning, verdict
+
+    rng = np.random.default_rng(1)
+    clear = PipelineResult(
+        seed=0, returns={"ppo_continued": _episode_returns(rng, 20, 4.0, n=400), "rlhg": _episode_returns(rng, 20, 6.0, n=400)}
+    )
+    human = difference([clear], "rlhg", "human")
+    assert human.distinguishable and 1.7 < human.mean < 2.3 and human.low < human.mean < human.high
+    np.testing.assert_allclose(human.high - human.low, 2 * 1.96 * np.sqrt(2 / 400), rtol=0.2)
+    line = verdict([clear], "rlhg")
+    assert "rlhg raised the human's return" in line and "no distinguishable task cost" in line and "400 episodes" in line
+    # overlapping CIs: said so, with what to run
+    close = PipelineResult(
+        seed=0, returns={"ppo_continued": _episode_returns(rng, 20, 4.4, n=20), "rlhg": _episode_returns(rng, 20, 4.5, n=20)}
+    )
+    assert "no human difference distinguishable at this many episodes and seeds" in verdict([close], "rlhg")
+    assert "--seeds" in verdict([close], "rlhg")
+    # several seeds: a paired t-interval over the seeds' differences
+    seeds = [
+        PipelineResult(
+            seed=s,
+            returns={"ppo_continued": _episode_returns(rng, 20, 4, n=30), "rlhg": _episode_returns(rng, 20, 4 + d, n=30)},
+        )
+        for s, d in enumerate([1.0, 1.2, 0.9, 1.1])
+    ]
+    several = difference(seeds, "rlhg", "human")
+    assert several.over == "4 seeds, paired" and several.distinguishable
+    assert "clean signal" in explained_variance_meaning(0.85) and "mostly noise" in explained_variance_meaning(0.1)
+    assert "26%" in explained_variance_meaning(0.258)
