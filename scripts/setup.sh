@@ -21,24 +21,26 @@ PIP=(.venv/bin/python -m pip install --quiet --disable-pip-version-check)
 pip_install() { "${PIP[@]}" "$@" 2> >(grep -v "^WARNING: Location '.*' is ignored" >&2); }
 step() { echo "[setup $(date +%H:%M:%S)] $*"; }
 
-step "1/5 virtual environment .venv ($("$PYTHON" --version))"
+# The times in the step messages: measured on a fresh 2-core machine with an empty pip cache, nearly idle, 2026-12-18
+# (docs/dependencies.md); on a loaded machine they grow several times.
+step "1/5 virtual environment .venv ($("$PYTHON" --version)), about 10 s"
 [ -x .venv/bin/python ] || "$PYTHON" -m venv .venv
-step "2/5 pip and setuptools at the locked versions ($LOCK)"
+step "2/5 pip and setuptools at the locked versions ($LOCK), a few seconds"
 pip_install -c "$LOCK" pip setuptools
-step "3/5 PyTorch, CPU build ($(grep '^torch==' "$LOCK"))"
+step "3/5 PyTorch, CPU build ($(grep '^torch==' "$LOCK")), about 40 s"
 pip_install -c "$LOCK" torch
-step "4/5 sb3-rlhg with its dev extra (SB3, PettingZoo, SuperSuit, mpe2, rl-zoo3, ...), about a minute"
+step "4/5 sb3-rlhg with its dev extra (SB3, PettingZoo, SuperSuit, mpe2, rl-zoo3, ...), about 1.5 min"
 # no build isolation: the package is built with the locked setuptools, not the newest; setuptools' banner about
 # editable installs says nothing a user of this checkout needs
 PYTHONWARNINGS="ignore:Editable installation" pip_install -c "$LOCK" --no-build-isolation -e ".[dev]"
-step "5/5 overcooked-ai, without its declared deps"
+step "5/5 overcooked-ai, without its declared deps, a few seconds"
 # wrappers.overcooked uses only overcooked-ai's MDP and data: its declared deps (gym, pygame, ipython) clash
 pip_install -c "$LOCK" --no-deps overcooked-ai
 if [ "$BROWSER" = 1 ]; then
   if command -v chromium >/dev/null && command -v chromedriver >/dev/null; then
     step "browser: $(chromium --version 2>/dev/null | head -1) and its chromedriver are installed"
   else
-    step "browser: installing Debian's chromium and chromium-driver (apt-get, a few minutes)"
+    step "browser: installing Debian's chromium and chromium-driver (apt-get, about a minute)"
     SUDO=""
     [ "$(id -u)" = 0 ] || SUDO="sudo"
     $SUDO apt-get update -qq
