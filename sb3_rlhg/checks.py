@@ -2,6 +2,7 @@
 
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 
 
@@ -29,6 +30,11 @@ def finite_vector(name: str, values: Any) -> np.ndarray:
     return array.astype(np.float32)
 
 
+def registered_rlhg_ids() -> list[str]:
+    """The env ids registered under ``rlhg/`` (read from gymnasium's registry, so the list stays that of the code)."""
+    return sorted(env_id for env_id in gym.registry if env_id.startswith("rlhg/"))
+
+
 def read_human_infos(
     infos: list[dict[str, Any]], n_human_goals: int, timestep: int, owner: str = "RLHG"
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -40,8 +46,9 @@ def read_human_infos(
         raise KeyError(
             f"{owner} needs info['human_reward'] on every env step, but env slot {idx} gave none "
             f"(at timestep {timestep}). PettingZoo games get it from the project's partner "
-            "embedding, `wrappers.embed_partner` (or use the registered ids `rlhg/KAZ-v0`, `rlhg/Tag-v0`, "
-            "`rlhg/Spread-v0`); a gymnasium env of your own must add it in `step()`."
+            "embedding, `wrappers.embed_partner` (or use one of the `rlhg/*` ids, which have it; `import wrappers` "
+            f"registers the games'; registered now: {', '.join(registered_rlhg_ids())}); a gymnasium env of your own "
+            "must add it in `step()`."
         ) from None
     # One conversion on the hot path; the slot-by-slot look only when it fails (non-numeric or ragged).
     try:

@@ -12,9 +12,9 @@ beside its target, synced and renamed over it (``os.replace`` is atomic), so a c
 cannot hold (spaces, schedules, the policy class, ``policy_kwargs`` with e.g. ``activation_fn``) are cloudpickled.
 Unpickling a file from elsewhere can run arbitrary code, so every pickled entry is replaced through SB3's
 ``custom_objects`` (``cloudpickle.loads`` is never called) and rebuilt from the readable fields SB3 writes beside
-the pickle: spaces from ``_shape``/``n``/``dtype``, constant schedules from their ``ConstantSchedule(val=...)``
-text, the policy class from its name. What exists only as a pickle (a custom schedule or policy class,
-``policy_kwargs`` with classes or functions) must be passed.
+the pickle: spaces from ``_shape``/``n``/``dtype``, SB3's schedules (``ConstantSchedule``, ``LinearSchedule`` and
+``FloatSchedule`` around either) from their fields or their text, the policy class from its name. What exists only as
+a pickle (a custom schedule function or policy class, ``policy_kwargs`` with classes or functions) must be passed.
 """
 
 from __future__ import annotations
@@ -40,6 +40,7 @@ from sb3_contrib.common.recurrent.policies import (
 )
 from stable_baselines3.common.policies import ActorCriticCnnPolicy, ActorCriticPolicy, MultiInputActorCriticPolicy
 from stable_baselines3.common.save_util import load_from_zip_file
+from stable_baselines3.common.utils import LinearSchedule
 
 
 @contextlib.contextmanager
@@ -128,17 +129,72 @@ class ModelZip:
 
     def constant(self, key: str) -> float | None:
         """A hyperparameter that is a number or a constant schedule; ``None`` if it is neither (or absent)."""
+        value = self.schedule(key)
+        return value if isinstance(value, float) else None
+
+    def schedule(self, key: str) -> float | LinearSchedule | None:
+        """
+        A hyperparameter that is a number or one of SB3's schedules (``learning_rate``, ``clip_range``, ...), rebuilt
+        from its readable fields: a number or a constant schedule as a float, a linear one as SB3's ``LinearSchedule``.
+        ``None`` if it is absent, ``None`` in the zip, or a schedule only its pickle holds (a custom function).
+
+        :param key: the ``data`` entry
+        """
         if key in self.data:
             value = self.data[key]
             return None if value is None else float(value)
-        item = self.pickled.get(key, {})
-        match = re.fullmatch(r"ConstantSchedule\(val=([-+0-9.eE]+|inf|nan)\)", str(item.get("value_schedule", "")))
-        return float(match.group(1)) if match else None
+        item = self.pickled.get(key)
+        if item is None:
+            return None
+        kind = item.get(":type:")
+        if kind == f"<class '{_SB3_SCHEDULES}.ConstantSchedule'>":
+            return _schedule(_number(item.get("val")))
+        if kind == f"<class '{_SB3_SCHEDULES}.LinearSchedule'>":
+            return _schedule(*(_number(item.get(name)) for name in ("start", "end", "end_fraction")))
+        if kind == f"<class '{_SB3_SCHEDULES}.FloatSchedule'>":
+            # the schedule FloatSchedule wraps is no JSON: data_to_json writes its str(), SB3's repr of each class
+            text = str(item.get("value_schedule", ""))
+            for pattern in _SCHEDULE_REPRS:
+                if match := re.fullmatch(pattern, text):
+                    return _schedule(*(_number(group) for group in match.groups()))
+        return None
 
     def policy_class(self) -> type[ActorCriticPolicy] | None:
         """The policy class, if the zip names one of :data:`KNOWN_POLICY_CLASSES`."""
         match = re.search(r"<function (\w+)\.__init__", str(self.pickled.get("policy_class", {}).get("__init__", "")))
         return KNOWN_POLICY_CLASSES.get(match.group(1)) if match else None
+
+
+#: Where SB3 2.x defines its schedule classes, as their pickles' ``:type:`` names them.
+_SB3_SCHEDULES = "stable_baselines3.common.utils"
+#: A number as ``repr`` writes a float or an int (``0.0003``, ``1e-05``, ``-inf``, ``nan``).
+_NUMBER = r"[-+]?(?:(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|inf|nan)"
+#: The reprs of the schedules a ``FloatSchedule`` may wrap (SB3's ``__repr__`` of each), their numbers as groups.
+_SCHEDULE_REPRS = (
+    rf"ConstantSchedule\(val=({_NUMBER})\)",
+    rf"LinearSchedule\(start=({_NUMBER}), end=({_NUMBER}), end_fraction=({_NUMBER})\)",
+)
+
+
+def _number(value: Any) -> float | None:
+    """A readable field as a float: a JSON number, or the text of one (SB3 writes e.g. a NumPy float as its ``str``)."""
+    if isinstance(value, bool):
+        return None
+    if isinstance(value, (int, float)):
+        return float(value)
+    if isinstance(value, str) and re.fullmatch(_NUMBER, value.strip()):
+        return float(value)
+    return None
+
+
+def _schedule(*numbers: float | None) -> float | LinearSchedule | None:
+    """A constant (one number) or ``LinearSchedule(start, end, end_fraction)`` (three); ``None`` if one is unreadable."""
+    if any(number is None for number in numbers):
+        return None
+    if len(numbers) == 1:
+        return numbers[0]
+    start, end, end_fraction = numbers
+    return LinearSchedule(start=start, end=end, end_fraction=end_fraction)  # type: ignore[arg-type]
 
 
 def read_model_zip(path: str | os.PathLike[str]) -> ModelZip:

@@ -4,13 +4,17 @@ the human returns and gains of each rollout, the human critics' updates, Stage I
 ``save`` keeps so that a resumed run continues exactly. The equations are in :mod:`sb3_rlhg.gain`.
 """
 
+import inspect
 import os
 from collections import deque
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any, ClassVar, TypeVar
 
 import numpy as np
 import torch as th
+from stable_baselines3.common.base_class import maybe_make_env
+from stable_baselines3.common.buffers import RolloutBuffer
 from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
 from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback
@@ -148,11 +152,15 @@ class HumanSide:
 
     @classmethod
     def _from_pretrained_zip(cls: type[SelfHumanSide], model_zip: files.ModelZip, env: GymEnv, kwargs: dict) -> SelfHumanSide:
+        # The spaces first, so that a zip of another game says so rather than that some hyperparameter of it cannot be
+        # read; checked on the env as the model wraps it (images channel-first), which the model then takes as it is.
+        verbose = kwargs.get("verbose", 0)
+        env = cls._wrap_env(maybe_make_env(env, verbose), verbose)
+        observation_space = model_zip.space("observation_space")
+        check_spaces(observation_space, model_zip.space("action_space"), env, bounds_known=False)
         defaults = hyperparameters_from_zip(model_zip, kwargs)
         policy_class = kwargs.pop("policy", None) or model_zip.policy_class() or cls.default_policy_class
         model = cls(policy_class, env, **{**defaults, **kwargs})
-        observation_space = model_zip.space("observation_space")
-        check_spaces(observation_space, model_zip.space("action_space"), model, bounds_known=False)
         optimizer_state = model_zip.params.get("policy.optimizer")
         model._check_pretrained_policy(model_zip.params["policy"], str(model_zip.path))
         copy_pretrained_policy(model, model_zip.params["policy"], observation_space, optimizer_state, source=model_zip.path)
@@ -439,6 +447,29 @@ class HumanSide:
         self._saved_episode_human_return = self._episode_human_return.tolist()
         self._saved_human_ep_info = list(self.human_ep_info_buffer)
         super().save(path, exclude=exclude, include=include)
+
+    def save_as_ppo(self, path: str | os.PathLike[str]) -> Path:
+        """
+        Save the agent as a plain ``pretrained_algorithm`` zip (PPO for RLHG and HRE, RecurrentPPO for the recurrent
+        ones), for deployment: ``PPO.load`` (``RecurrentPPO.load``) reads it, without sb3_rlhg. It holds the policy,
+        its optimiser state and PPO's own attributes, nothing of the human side (``human_value``, ``alpha``, ...):
+        ``from_pretrained`` reads it as a new ``pi_0``; to resume RLHG's training, keep the zip of :meth:`save`.
+
+        :param path: the zip to write (``.zip`` is added), atomically
+        :return: the path written
+        """
+        algorithm = self.pretrained_algorithm
+        # PPO's attributes: a bare PPO's (the constructor without env or _setup_model builds nothing), and those the env
+        # and _setup_model set. The export shares this model's policy: it is only saved, never trained.
+        names = set(vars(algorithm(self.policy_class, None, _init_setup_model=False)))
+        names |= {"observation_space", "action_space", "n_envs", "lr_schedule", "policy"}
+        export = algorithm.__new__(algorithm)
+        export.__dict__.update({name: value for name, value in vars(self).items() if name in names})
+        # RLHG's buffer and its kwargs are the human side's; PPO's own _setup_model picks its buffer again on load.
+        plain_kwargs = inspect.signature(RolloutBuffer).parameters
+        export.rollout_buffer_class = None
+        export.rollout_buffer_kwargs = {k: v for k, v in self.rollout_buffer_kwargs.items() if k in plain_kwargs}
+        return files.save_model_atomic(export, path)
 
     def _excluded_save_params(self) -> list[str]:
         return [

@@ -30,7 +30,8 @@ PPO_HYPERPARAMETERS = (
 
 
 def hyperparameters_from_zip(model_zip: files.ModelZip, overrides: dict[str, Any]) -> dict[str, Any]:
-    """The PPO hyperparameters a zip read safely gives (numbers, constant schedules, plain ``policy_kwargs``)."""
+    """The PPO hyperparameters a zip read safely gives (numbers, SB3's constant and linear schedules, plain
+    ``policy_kwargs``)."""
     defaults: dict[str, Any] = {}
     for name in PPO_HYPERPARAMETERS:
         if name == "policy_kwargs":
@@ -38,11 +39,13 @@ def hyperparameters_from_zip(model_zip: files.ModelZip, overrides: dict[str, Any
         elif name in model_zip.data:
             defaults[name] = model_zip.data[name]
         elif name in model_zip.pickled and name not in overrides:
-            value = model_zip.constant(name)
+            value = model_zip.schedule(name)
             if value is None:
+                stored = model_zip.pickled[name]
                 raise ValueError(
-                    f"{model_zip.path}: {name} is stored as a pickled schedule that cannot be read safely; "
-                    f"pass {name}=... (or allow_pickle=True for a file you trust)"
+                    f"{model_zip.path}: {name} is stored as a pickled schedule that cannot be read safely "
+                    f"({stored.get('value_schedule') or stored.get(':type:')}: not one of SB3's constant or linear "
+                    f"schedules); pass {name}=... (or allow_pickle=True for a file you trust)"
                 )
             defaults[name] = value
     return defaults
@@ -50,14 +53,11 @@ def hyperparameters_from_zip(model_zip: files.ModelZip, overrides: dict[str, Any
 
 def check_spaces(observation_space: spaces.Space, action_space: spaces.Space, model: Any, bounds_known: bool = True) -> None:
     """The pretrained agent's spaces must be the env's, but for extra trailing observation inputs (the task gate).
+    ``model``: the new model, or the env as SB3 wraps it (anything with its ``observation_space`` and ``action_space``).
     ``bounds_known=False``: Box bounds were not read (a zip read safely), so only shapes are compared."""
-    if action_space != model.action_space:
-        raise ValueError(f"the pretrained agent's action space {action_space} does not match the env's {model.action_space}")
     old, new = observation_space, model.observation_space
     if not (isinstance(old, spaces.Box) and isinstance(new, spaces.Box)):
-        if old == new:
-            return
-        widenable = False
+        observations_fit = old == new
     else:
 
         def bounds_agree(width: int) -> bool:  # the first `width` entries of the flattened bounds
@@ -66,14 +66,19 @@ def check_spaces(observation_space: spaces.Space, action_space: spaces.Space, mo
                 and np.array_equal(new.high.ravel()[:width], old.high.ravel())
             )
 
-        if old.shape == new.shape and bounds_agree(old.low.size):
-            return
         widenable = len(old.shape) == 1 and len(new.shape) == 1 and new.shape[0] > old.shape[0] and bounds_agree(old.shape[0])
-    if not widenable:
-        raise ValueError(
+        observations_fit = (old.shape == new.shape and bounds_agree(old.low.size)) or widenable
+    # Both mismatches are named at once: a zip of another game usually differs in both.
+    problems = []
+    if not observations_fit:
+        problems.append(
             f"the pretrained agent's observation space {old} does not match the env's {new}; "
             "they may differ only by extra trailing inputs (such as the task-gate flag), which get zero weights"
         )
+    if action_space != model.action_space:
+        problems.append(f"the pretrained agent's action space {action_space} does not match the env's {model.action_space}")
+    if problems:
+        raise ValueError("; and ".join(problems))
 
 
 def widen_input_layers(

@@ -1,14 +1,19 @@
 """from_pretrained copies pi_0 exactly; save/load round trips; bad input gives clear errors."""
 
+import json
+from pathlib import Path
+
 import gymnasium as gym
 import numpy as np
 import pytest
 import torch as th
-from helpers import FAST_PPO
+from helpers import FAST_PPO, assert_same_policy
+from sb3_contrib import RecurrentPPO
 from stable_baselines3 import PPO
 from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.utils import ConstantSchedule, FloatSchedule, LinearSchedule
 
-from sb3_rlhg import HRE, RLHG, CoinShareEnv
+from sb3_rlhg import HRE, RLHG, CoinShareEnv, RecurrentRLHG
 
 
 @pytest.fixture(scope="module")
@@ -143,7 +148,7 @@ class _BadHumanReward(gym.Wrapper):
 
 def test_env_without_human_reward_fails_at_first_step():
     model = HRE("MlpPolicy", make_vec_env(lambda: _NoHumanReward(CoinShareEnv()), n_envs=1), **FAST_PPO)
-    with pytest.raises(KeyError, match=r"human_reward.*wrappers\.embed_partner"):
+    with pytest.raises(KeyError, match=r"human_reward.*wrappers\.embed_partner.*registered now: .*rlhg/CoinShare-v0"):
         model.learn(64)
     assert model.num_timesteps == 0
 
@@ -278,3 +283,83 @@ def test_training_from_a_pretrained_model_leaves_its_optimiser_alone():
     for index, entries in before.items():
         for key, value in entries.items():
             assert th.equal(after[index][key], value), (index, key)
+
+
+# ---------------------------------------------------------------- zips read safely: SB3's schedules, the committed zips
+
+ZIPS = sorted((Path(__file__).resolve().parents[2] / "zoo_configs" / "pretrained").glob("*.zip"))
+PROGRESS = (1.0, 0.8, 0.5, 0.0)
+
+
+def schedule_values(schedule) -> list[float] | None:
+    return None if schedule is None else [schedule(p) for p in PROGRESS]
+
+
+def assert_same_schedules(model, reference) -> None:
+    for name in ("lr_schedule", "clip_range", "clip_range_vf"):
+        assert schedule_values(getattr(model, name)) == schedule_values(getattr(reference, name)), name
+
+
+@pytest.mark.parametrize(
+    "schedule",
+    [
+        3e-4,
+        0.1 + 0.2,  # a float whose repr takes all 17 digits
+        ConstantSchedule(1e-05),
+        LinearSchedule(start=1e-3, end=1e-05, end_fraction=0.8),
+        FloatSchedule(LinearSchedule(start=0.3, end=0.1, end_fraction=1.0)),
+        FloatSchedule(2e-4),
+    ],
+    ids=["float", "float_17_digits", "constant", "linear", "float_of_linear", "float_of_constant"],
+)
+def test_from_pretrained_reads_every_sb3_schedule_back(tmp_path, schedule):
+    """learning_rate, clip_range and clip_range_vf as each schedule SB3 writes (PPO wraps the clip ranges in
+    FloatSchedule, learning_rate stays as given), rebuilt from their readable fields equal at every progress."""
+    env = make_vec_env(CoinShareEnv, n_envs=2, seed=0)
+    ppo = PPO("MlpPolicy", env, seed=0, learning_rate=schedule, clip_range=schedule, clip_range_vf=schedule, n_steps=64)
+    ppo.save(tmp_path / "pi0.zip")
+    model = RLHG.from_pretrained(tmp_path / "pi0.zip", env)
+    assert_same_schedules(model, ppo)
+    assert_same_schedules(model, PPO.load(tmp_path / "pi0.zip"))
+
+
+def test_a_custom_schedule_must_be_passed_and_spaces_are_checked_first(tmp_path):
+    env = make_vec_env(CoinShareEnv, n_envs=1)
+    PPO("MlpPolicy", env, learning_rate=lambda progress: 1e-3 * progress, n_steps=64).save(tmp_path / "custom.zip")
+    with pytest.raises(ValueError, match=r"learning_rate is stored as a pickled schedule.*pass learning_rate=\.\.\."):
+        RLHG.from_pretrained(tmp_path / "custom.zip", env)
+    model = RLHG.from_pretrained(tmp_path / "custom.zip", env, learning_rate=1e-3)
+    assert model.lr_schedule(0.5) == 1e-3
+    # a zip of other spaces says so, not that its schedule cannot be read
+    with pytest.raises(ValueError, match="observation space"):
+        RLHG.from_pretrained(tmp_path / "custom.zip", make_vec_env(lambda: _ObsSlice(CoinShareEnv()), n_envs=1))
+
+
+def test_a_zip_of_another_game_reports_its_observation_space():
+    tag = next(path for path in ZIPS if path.name == "rlhg-Tag-v0.zip")
+    with pytest.raises(ValueError, match=r"observation space Box\(-inf, inf, \(12,\), float32\) does not match.*") as error:
+        RLHG.from_pretrained(tag, make_vec_env(CoinShareEnv, n_envs=1))
+    assert "action space Discrete(5) does not match the env's Discrete(3)" in str(error.value)
+
+
+@pytest.mark.parametrize("path", ZIPS, ids=[path.stem for path in ZIPS])
+def test_every_committed_zip_loads_with_from_pretrained_alone(path):
+    """The README's headline call on each zip of zoo_configs/pretrained, on the env its sidecar names: pi_0's weights,
+    optimiser state and schedules, equal to SB3's own load of the zip (which unpickles)."""
+    import wrappers  # noqa: F401  (registers the games' rlhg/* ids)
+
+    sidecar = json.loads(path.with_suffix(".json").read_text())
+    algorithms = {"ppo": (RLHG, PPO), "ppo_lstm": (RecurrentRLHG, RecurrentPPO)}
+    algo = sidecar.get("algo", "ppo")
+    assert algo in algorithms, f"{path.name}: its sidecar's algo {algo!r} is not one this test knows"
+    cls, base = algorithms[algo]
+    model = cls.from_pretrained(path, make_vec_env(sidecar["env"], n_envs=1))
+    reference = base.load(path, device="cpu")
+    assert type(model.policy) is type(reference.policy)
+    assert_same_policy(model, reference)
+    optimizer, expected = model.policy.optimizer.state_dict(), reference.policy.optimizer.state_dict()
+    assert optimizer["param_groups"] == expected["param_groups"] and optimizer["state"].keys() == expected["state"].keys()
+    for index, entries in expected["state"].items():
+        for key, value in entries.items():
+            th.testing.assert_close(optimizer["state"][index][key], value, rtol=0, atol=0)
+    assert_same_schedules(model, reference)
