@@ -1,22 +1,29 @@
-# RLHG (Gao et al., ICLR 2024) fine-tuning of a pretrained PPO agent, rl-zoo3 schema plus the RLHG keys:
-#   pretrained_agent           PPO zip (train it with ppo.yml); the model is RLHG.from_pretrained(zip, env, ...):
-#                              its policy and policy_kwargs are the zip's, Stage I (V_phi) runs and is logged first
-#   primitive_value_timesteps  Stage I length (env steps, not counted in n_timesteps)
+# RLHG (Gao et al., ICLR 2024) fine-tuning of pi_0, rl-zoo3 schema plus the RLHG keys:
+#   pretrained_agent           pi_0's zip (ppo_pretrain.yml, run with -f logs/pretrain; ppo.yml's PPO continued starts
+#                              from the same zip); the model is RLHG.from_pretrained(zip, env, ...): its policy and
+#                              policy_kwargs are the zip's, Stage I (V_phi) runs and is logged first
+#   primitive_value_timesteps  Stage I length (env steps, policy frozen, not counted in n_timesteps)
 #   alpha                      weight of the human-centred advantage
 #   human_advantage            gain | positive_gain
 #   beta                       P(human-agent episode): goes into env_kwargs["beta"]; with beta < 1 the env needs
 #                              env_kwargs filler (here a player of the partner's kind: it plays the human's seat by construction;
 #                              filler: pretrained, the frozen pi_0, plays it badly on KAZ, docs/results.md) and
 #                              appends the task-gate flag
+#   human_learning_rate 1e-3, primitive_value_epochs 10: the human critic's measured better setting (docs/findings.md:
+#                              V_phi's explained variance 0.83-0.87 against 0.16-0.32 with 3e-4 and 4 epochs). They are
+#                              the library's defaults too; written out so that each run's config.yml records them.
+# Same partner, env_kwargs, n_envs, n_timesteps and PPO hyperparameters as ppo.yml (PPO continued) and hre.yml; beta and
+# its filler, RLHG's and HRE's partner embedding, are the one env difference from PPO (tests/zoo/test_configs.py).
 # Paths are relative to the working directory; override with -params pretrained_agent:"'path/to/ppo.zip'".
-# Train: python -m sb3_rlhg.train --algo rlhg --env rlhg/KAZ-v0 -conf zoo_configs/rlhg.yml
+# Train: python -m sb3_rlhg.train --algo rlhg --env rlhg/KAZ-v0 -conf zoo_configs/rlhg.yml -f logs --seed 1
 
 rlhg/KAZ-v0:
   n_envs: 4
   n_timesteps: !!float 2e5
   policy: MlpPolicy
-  pretrained_agent: logs/ppo/rlhg-KAZ-v0_1/rlhg-KAZ-v0.zip
+  pretrained_agent: logs/pretrain/ppo/rlhg-KAZ-v0_1/rlhg-KAZ-v0.zip
   primitive_value_timesteps: 20000
+  primitive_value_epochs: 10
   alpha: 2.0
   human_advantage: gain
   beta: 0.8
@@ -25,7 +32,7 @@ rlhg/KAZ-v0:
   n_epochs: 4
   ent_coef: 0.01
   learning_rate: !!float 3e-4
-  human_learning_rate: !!float 3e-4
+  human_learning_rate: !!float 1e-3
   env_kwargs:
     partner: expert
     filler: expert
@@ -34,8 +41,9 @@ rlhg/Tag-v0:
   n_envs: 4
   n_timesteps: !!float 2e5
   policy: MlpPolicy
-  pretrained_agent: logs/ppo/rlhg-Tag-v0_1/rlhg-Tag-v0.zip
+  pretrained_agent: logs/pretrain/ppo/rlhg-Tag-v0_1/rlhg-Tag-v0.zip
   primitive_value_timesteps: 20000
+  primitive_value_epochs: 10
   alpha: 2.0
   human_advantage: gain
   beta: 0.8
@@ -44,7 +52,7 @@ rlhg/Tag-v0:
   n_epochs: 4
   ent_coef: 0.01
   learning_rate: !!float 3e-4
-  human_learning_rate: !!float 3e-4
+  human_learning_rate: !!float 1e-3
   env_kwargs:
     partner: expert
     filler: expert
@@ -53,8 +61,9 @@ rlhg/Spread-v0:
   n_envs: 4
   n_timesteps: !!float 1e5
   policy: MlpPolicy
-  pretrained_agent: logs/ppo/rlhg-Spread-v0_1/rlhg-Spread-v0.zip
+  pretrained_agent: logs/pretrain/ppo/rlhg-Spread-v0_1/rlhg-Spread-v0.zip
   primitive_value_timesteps: 10000
+  primitive_value_epochs: 10
   alpha: 2.0
   human_advantage: gain
   beta: 0.8
@@ -63,7 +72,7 @@ rlhg/Spread-v0:
   n_epochs: 4
   ent_coef: 0.01
   learning_rate: !!float 3e-4
-  human_learning_rate: !!float 3e-4
+  human_learning_rate: !!float 1e-3
   env_kwargs:
     partner: expert
     filler: expert
@@ -73,8 +82,9 @@ rlhg/KAZTeam-v0:
   n_envs: 2
   n_timesteps: !!float 2e5
   policy: MlpPolicy
-  pretrained_agent: logs/ppo/rlhg-KAZTeam-v0_1/rlhg-KAZTeam-v0.zip
+  pretrained_agent: logs/pretrain/ppo/rlhg-KAZTeam-v0_1/rlhg-KAZTeam-v0.zip
   primitive_value_timesteps: 20000
+  primitive_value_epochs: 10
   alpha: 2.0
   human_advantage: gain
   beta: 0.8
@@ -83,7 +93,7 @@ rlhg/KAZTeam-v0:
   n_epochs: 4
   ent_coef: 0.01
   learning_rate: !!float 3e-4
-  human_learning_rate: !!float 3e-4
+  human_learning_rate: !!float 1e-3
   env_kwargs:
     partner: expert
     filler: expert
@@ -93,7 +103,7 @@ rlhg/Overcooked-cramped_room-v0:
   n_envs: 4
   n_timesteps: !!float 3e5
   policy: MlpPolicy
-  pretrained_agent: logs/ppo/rlhg-Overcooked-cramped_room-v0_1/rlhg-Overcooked-cramped_room-v0.zip
+  pretrained_agent: logs/pretrain/ppo/rlhg-Overcooked-cramped_room-v0_1/rlhg-Overcooked-cramped_room-v0.zip
   primitive_value_timesteps: 30000
   primitive_value_epochs: 10
   human_advantage: gain
@@ -115,7 +125,7 @@ rlhg/Overcooked-coordination_ring-v0:
   n_envs: 4
   n_timesteps: !!float 3e5
   policy: MlpPolicy
-  pretrained_agent: logs/ppo/rlhg-Overcooked-coordination_ring-v0_1/rlhg-Overcooked-coordination_ring-v0.zip
+  pretrained_agent: logs/pretrain/ppo/rlhg-Overcooked-coordination_ring-v0_1/rlhg-Overcooked-coordination_ring-v0.zip
   primitive_value_timesteps: 30000
   primitive_value_epochs: 10
   human_advantage: gain

@@ -198,10 +198,11 @@ class RLHGExperimentManager(ExperimentManager):
 
     def _check_pretrained_agent(self, algo_class: type) -> None:
         assert self.pretrained_agent is not None
-        if not issubclass(algo_class, HumanSide):
+        human_side = issubclass(algo_class, HumanSide)
+        if not human_side and self.optimize_hyperparameters:
             raise ValueError(
-                f"pretrained_agent ({self.config}) is for --algo rlhg/hre/rlhg_lstm/hre_lstm (RLHG.from_pretrained); "
-                f"{algo_class.__name__} cannot use it: use -i/--trained-agent to continue training a {algo_class.__name__} zip"
+                f"pretrained_agent ({self.config}) with -optimize is for --algo rlhg/hre/rlhg_lstm/hre_lstm: rl-zoo3 "
+                f"builds each {algo_class.__name__} trial from scratch; set -params pretrained_agent:None"
             )
         if not os.path.isfile(self.pretrained_agent):
             raise FileNotFoundError(
@@ -214,7 +215,8 @@ class RLHGExperimentManager(ExperimentManager):
             )
         # rl-zoo3 builds a model from a zip on its "continue training" path: ours makes it from_pretrained
         # (with -optimize, hyperparameters_optimization does). trained_agent also loads the PPO run's vecnormalize.pkl.
-        self._from_pretrained = True
+        # PPO (any other algorithm) takes that path as is: it continues the zip, as with -i (PPO continued).
+        self._from_pretrained = human_side
         self.continue_training = not self.optimize_hyperparameters
         self.trained_agent = self.pretrained_agent
 

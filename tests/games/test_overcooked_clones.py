@@ -103,5 +103,5 @@ def test_the_clones_are_package_data_and_not_git_ignored():
     ignore = (ROOT / ".gitignore").read_text().splitlines()
     assert "*.zip" in ignore and "!wrappers/overcooked/models/*/*.zip" in ignore[ignore.index("*.zip") :]
     # the study and the zoo configs point at them, not at a folder the clone script must fill first
-    configs = [(ROOT / "zoo_configs" / f).read_text() for f in ("ppo.yml", "study/ppo.yml")]
+    configs = [(ROOT / "zoo_configs" / f).read_text() for f in ("ppo_pretrain.yml", "study/ppo.yml")]
     assert all("init_policy_from: wrappers/overcooked/models/cramped_room/bc.zip" in text for text in configs)

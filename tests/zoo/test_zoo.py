@@ -34,36 +34,47 @@ def progress(run: pathlib.Path) -> pd.DataFrame:
     return pd.read_csv(run / "progress.csv")
 
 
+def pi0(logs: pathlib.Path) -> pathlib.Path:
+    """Where the pretraining command (ppo_pretrain.yml, ``-f logs/pretrain``) leaves pi_0 of Tag."""
+    return logs / "pretrain" / "ppo" / f"{TAG}_1" / f"{TAG}.zip"
+
+
 @pytest.fixture(scope="module")
 def logs(tmp_path_factory: pytest.TempPathFactory) -> pathlib.Path:
-    """A PPO run on Tag, trained by the acceptance command of issue #4 (a real subprocess), plus eval every 1024 steps."""
-    folder = tmp_path_factory.mktemp("logs")
-    command = [PYTHON, "-m", "sb3_rlhg.train", "--algo", "ppo", "--env", "rlhg/Tag-v0", "-conf", "zoo_configs/ppo.yml"]
-    command += ["-n", "2048", "-f", str(folder), "--seed", "1", "--eval-freq", "1024", "--eval-episodes", "2"]
-    command += ["--num-threads", "1"]
-    done = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=300)
+    """
+    The README's zoo commands on Tag, typed in a fresh working directory with the configs' own paths: pi_0
+    (ppo_pretrain.yml into logs/pretrain, a real subprocess), then PPO continued from it (ppo.yml into logs, two
+    seeds: rl-zoo3's plot_from_file needs two runs per algorithm), with eval every 1024 steps. Returns ``logs``.
+    """
+    work = tmp_path_factory.mktemp("work")
+    (work / "zoo_configs").symlink_to(CONFIGS)
+    command = [PYTHON, "-m", "sb3_rlhg.train", "--algo", "ppo", "--env", "rlhg/Tag-v0"]
+    command += ["-conf", "zoo_configs/ppo_pretrain.yml", "-f", "logs/pretrain", "--seed", "1", "-n", "2048"]
+    command += ["--eval-freq", "1024", "--eval-episodes", "2", "--num-threads", "1"]
+    done = subprocess.run(command, cwd=work, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr[-3000:]
-    # a second seed in-process: rl-zoo3's plot_from_file needs two runs per algorithm
     with pytest.MonkeyPatch.context() as monkeypatch:
-        run_train(
-            monkeypatch,
-            *("--algo", "ppo", "--env", "rlhg/Tag-v0", "-conf", CONFIGS / "ppo.yml", "-n", 2048, "-f", folder),
-            *("--seed", 2, "--eval-freq", 1024, "--eval-episodes", 2, "--verbose", 0),
-        )
-    return folder
+        monkeypatch.chdir(work)
+        for seed in (1, 2):
+            run_train(
+                monkeypatch,
+                *("--algo", "ppo", "--env", "rlhg/Tag-v0", "-conf", "zoo_configs/ppo.yml", "-n", 2048, "-f", "logs"),
+                *("--seed", seed, "--eval-freq", 1024, "--eval-episodes", 2, "--verbose", 0),
+            )
+    return work / "logs"
 
 
 @pytest.fixture(scope="module")
 def rlhg_run(logs: pathlib.Path) -> pathlib.Path:
-    """RLHG from the PPO zip of ``logs`` (Stage I, then Stage II) through the CLI, into the same log folder."""
-    pretrained = logs / "ppo" / f"{TAG}_1" / f"{TAG}.zip"
+    """RLHG from the same pi_0 (Stage I, then Stage II) through the CLI with rlhg.yml's own pretrained_agent path."""
     for seed in (1, 2):  # two runs, as for PPO
         with pytest.MonkeyPatch.context() as monkeypatch:
+            monkeypatch.chdir(logs.parent)
             run_train(
                 monkeypatch,
-                *("--algo", "rlhg", "--env", "rlhg/Tag-v0", "-conf", CONFIGS / "rlhg.yml", "-n", 2048, "-f", logs),
+                *("--algo", "rlhg", "--env", "rlhg/Tag-v0", "-conf", "zoo_configs/rlhg.yml", "-n", 2048, "-f", "logs"),
                 *("--seed", seed, "--eval-freq", 1024, "--eval-episodes", 2, "--verbose", 0),
-                *("-params", f"pretrained_agent:'{pretrained}'", "primitive_value_timesteps:1024"),
+                *("-params", "primitive_value_timesteps:1024"),
             )
     return logs / "rlhg" / f"{TAG}_1"
 
@@ -79,39 +90,16 @@ def test_registration() -> None:
         gym.make("rlhg/KAZTeam-v0")
 
 
-@pytest.mark.parametrize("algo", ["ppo", "rlhg", "hre"])
-def test_configs_cover_every_game_with_valid_keys(algo: str) -> None:
-    """Every entry names the games, and every key is consumed by rl-zoo3, by us, or by the algorithm."""
-    entries = yaml.safe_load((CONFIGS / f"{algo}.yml").read_text())
-    overcooked = {f"rlhg/Overcooked-{layout}-v0" for layout in ("cramped_room", "coordination_ring")}
-    assert set(entries) == {"rlhg/KAZ-v0", "rlhg/Tag-v0", "rlhg/Spread-v0", "rlhg/KAZTeam-v0", *overcooked}
-    zoo.register()
-    allowed = zoo._constructor_parameters(ALGOS[algo]) | {"n_envs", "n_timesteps", "env_kwargs", *zoo.RLHG_ZOO_KEYS}
-    for env_id, entry in entries.items():
-        assert set(entry) <= allowed, (env_id, set(entry) - allowed)
-        if algo != "ppo":
-            for key in ("alpha", "beta", "pretrained_agent"):
-                assert key in entry
-            assert entry["pretrained_agent"] == f"logs/ppo/{env_id.replace('/', '-')}_1/{env_id.replace('/', '-')}.zip"
-    if algo == "rlhg":
-        assert all("primitive_value_timesteps" in entry and "human_advantage" in entry for entry in entries.values())
-
-
-@pytest.mark.parametrize("config", ["rlhg.yml", "hre.yml", "study/rlhg.yml", "study/hre.yml"])
-def test_agent_only_fillers_are_players_of_the_partners_kind(config: str) -> None:
-    """The spec's filler must play the human's seat: a scripted level or clone like the partner, sampling as it does
-    (the frozen pi_0 does not on KAZ: 190-step agent-only episodes against 625 with the novice, docs/results_study1.md)."""
-    for env_id, entry in yaml.safe_load((CONFIGS / config).read_text()).items():
-        env_kwargs = entry["env_kwargs"]
-        if entry["beta"] < 1:
-            assert env_kwargs["filler"] == env_kwargs["partner"] != "pretrained", env_id
-            assert env_kwargs.get("filler_deterministic", True) == env_kwargs.get("partner_deterministic", True), env_id
-
-
 @pytest.mark.trains
 def test_ppo_run_layout_and_human_logs(logs: pathlib.Path) -> None:
-    run = logs / "ppo" / f"{TAG}_1"
+    run = logs / "ppo" / f"{TAG}_1"  # PPO continued: the pretraining run is in logs/pretrain
     assert (run / f"{TAG}.zip").is_file() and (run / TAG / "config.yml").is_file()
+    assert sorted(p.name for p in (logs / "ppo").iterdir()) == [f"{TAG}_1", f"{TAG}_2"]
+    config = yaml.safe_load((run / TAG / "config.yml").read_text())
+    assert config["env_kwargs"] == {"partner": "expert"}
+    assert config["pretrained_agent"] == f"logs/pretrain/ppo/{TAG}_1/{TAG}.zip"  # ppo.yml's, as typed
+    pretrained = yaml.safe_load((pi0(logs).parent / TAG / "config.yml").read_text())
+    assert pretrained["env_kwargs"] == {"partner": "random"}  # Tag's pi_0 learns to chase beside a random partner
     assert sorted(p.name for p in run.glob("*.monitor.csv")) == [f"{i}.monitor.csv" for i in range(4)]  # YAML n_envs: 4
     evaluations = np.load(run / "evaluations.npz")
     assert list(evaluations["timesteps"]) == [1024, 2048]
@@ -147,7 +135,7 @@ def test_rlhg_from_pretrained_runs_stage_one_first(rlhg_run: pathlib.Path, logs:
     model = RLHG.load(rlhg_run / f"{TAG}.zip", device="cpu")
     assert model.primitive_value_fitted and model.from_pretrained_agent and model.beta == 0.8
     # the task gate (beta < 1) widened the pretrained input by one
-    pretrained = ALGOS["ppo"].load(logs / "ppo" / f"{TAG}_1" / f"{TAG}.zip", device="cpu")
+    pretrained = ALGOS["ppo"].load(pi0(logs), device="cpu")
     assert model.observation_space.shape[0] == pretrained.observation_space.shape[0] + 1
     # evaluation runs human-agent episodes only (gate on), so every eval episode has a human return
     evaluations = np.load(rlhg_run / "evaluations.npz")
@@ -202,15 +190,86 @@ def test_plot_runs_script(rlhg_run: pathlib.Path, logs: pathlib.Path, tmp_path: 
     done = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr[-2000:]
     assert out.stat().st_size > 5000
-    assert f"ppo {TAG}: 2 run(s), final task return" in done.stdout
-    assert f"rlhg {TAG}: 2 run(s), final human return" in done.stdout
+    # PPO continued and RLHG trained with the same partner: named in the labels, no warning
+    assert f"ppo {TAG} (partner: expert): 2 run(s), final task return" in done.stdout
+    assert f"rlhg {TAG} (partner: expert): 2 run(s), final human return" in done.stdout
+    assert "Warning" not in done.stdout
+
+
+def fake_run(folder: pathlib.Path, algo: str, n: int, config: object = None, args: object = None, human: float = 1.0):
+    """A run folder as rl-zoo3 leaves it (``<folder>/<algo>/<env>_<n>/``), no training: evaluations.npz and the saved
+    config.yml / args.yml (a dict as the manager dumps it, or rl-zoo3's own OrderedDict dump)."""
+    run = folder / algo / f"{TAG}_{n}"
+    (run / TAG).mkdir(parents=True)
+    steps = np.array([1000, 2000])
+    np.savez(run / "evaluations.npz", timesteps=steps, results=np.full((2, 3), 10.0), human_results=np.full((2, 3), human))
+    for name, saved in (("config.yml", config), ("args.yml", args)):
+        if saved is not None:
+            (run / TAG / name).write_text(yaml.dump(saved))  # yaml.dump, as rl-zoo3's _save_config
+    return run
+
+
+def plot(tmp_path: pathlib.Path, *runs: object, labels: tuple[str, ...] = ()) -> tuple[list[str], str]:
+    """plot_runs.py on ``runs``: the legend's labels and the title."""
+    from sb3_rlhg.zoo import plots
+
+    argv = [*map(str, runs), "-o", str(tmp_path / "curves.png"), *(("--labels", *labels) if labels else ())]
+    fig = plots.main(argv)
+    title = fig._suptitle.get_text() if fig._suptitle is not None else ""
+    return [text.get_text() for text in fig.axes[0].get_legend().get_texts()], title
+
+
+def test_plot_runs_names_each_runs_partner_and_warns_when_they_differ(tmp_path: pathlib.Path, capsys) -> None:
+    import collections
+
+    logs = tmp_path / "logs"
+    expert = {"env_kwargs": {"partner": "expert"}, "n_envs": 4}
+    for n in (1, 2):
+        fake_run(logs, "ppo", n, expert)
+    fake_run(logs, "rlhg", 1, {"env_kwargs": {"partner": "expert", "filler": "expert", "beta": 0.8}})
+    fake_run(logs / "pretrain", "ppo", 1, {"env_kwargs": {"partner": "random"}}, human=0.0)
+
+    # the comparison: one partner, named, no warning
+    labels, title = plot(tmp_path, logs / "ppo" / f"{TAG}_*", logs / "rlhg" / f"{TAG}_*")
+    assert labels == [f"ppo {TAG} (partner: expert) (2 runs)", f"rlhg {TAG} (partner: expert) (1 run)"]
+    assert title == "" and "Warning" not in capsys.readouterr().out
+
+    # pi_0 (random) beside RLHG (expert): the labels say so, the title warns
+    labels, title = plot(tmp_path, logs / "pretrain" / "ppo" / f"{TAG}_*", logs / "rlhg" / f"{TAG}_*")
+    assert labels == [f"ppo {TAG} (partner: random) (1 run)", f"rlhg {TAG} (partner: expert) (1 run)"]
+    assert "Warning: Different partners (expert, random)" in title
+    assert "Warning: Different partners (expert, random)" in capsys.readouterr().out
+
+    # one glob over both partners: two curves, never averaged; --labels keep the partner
+    mixed = tmp_path / "mixed"
+    fake_run(mixed, "ppo", 1, expert)
+    fake_run(mixed, "ppo", 2, {"env_kwargs": {"partner": "random"}})
+    labels, title = plot(tmp_path, mixed / "ppo" / f"{TAG}_*", labels=("PPO",))
+    assert labels == ["PPO (partner: expert) (1 run)", "PPO (partner: random) (1 run)"] and "Warning" in title
+
+    # stock rl-zoo3's dumps (OrderedDict, a Python tag), --env-kwargs only in args.yml, the env's default, no config
+    other = tmp_path / "other"
+    fake_run(other, "ppo", 1, collections.OrderedDict(env_kwargs={"partner": "novice"}, n_envs=1))
+    fake_run(other, "ppo", 2, {"n_envs": 1}, collections.OrderedDict(env_kwargs={"partner": "novice"}, seed=2))
+    fake_run(other, "a2c", 1, {"n_envs": 1})
+    fake_run(other, "dqn", 1)
+    zipped = {"env_kwargs": {"partner": "wrappers/overcooked/models/cramped_room/bc.zip"}}
+    fake_run(other, "trpo", 1, zipped)
+    labels, title = plot(tmp_path, *(other / algo / f"{TAG}_*" for algo in ("ppo", "a2c", "dqn", "trpo")))
+    assert labels == [
+        f"ppo {TAG} (partner: novice) (2 runs)",
+        f"a2c {TAG} (partner: expert) (1 run)",  # no partner key: the env's default
+        f"dqn {TAG} (partner: unknown) (1 run)",
+        f"trpo {TAG} (partner: cramped_room/bc.zip) (1 run)",
+    ]
+    assert "Different partners (cramped_room/bc.zip, expert, novice)" in title
 
 
 def test_team_game_counts_frequencies_in_real_steps(tmp_path: pathlib.Path, monkeypatch, capsys) -> None:
     """KAZ, human + 3 AI archers, 2 copies: 6 slots. Checkpoints and evals every 384 real steps (= 64 vec steps)."""
     run_train(
         monkeypatch,
-        *("--algo", "ppo", "--env", "rlhg/KAZTeam-v0", "-conf", CONFIGS / "ppo.yml", "-n", 768, "-f", tmp_path),
+        *("--algo", "ppo", "--env", "rlhg/KAZTeam-v0", "-conf", CONFIGS / "ppo_pretrain.yml", "-n", 768, "-f", tmp_path),
         *("--seed", 0, "--eval-freq", 384, "--save-freq", 384, "--eval-episodes", 1, "--verbose", 0),
         *("-params", "n_steps:64", "batch_size:128", "--env-kwargs", "max_cycles:60"),
     )
@@ -242,7 +301,7 @@ def test_team_game_counts_frequencies_in_real_steps(tmp_path: pathlib.Path, monk
 
 def test_trained_agent_ppo_zip_starts_hre(logs: pathlib.Path, tmp_path: pathlib.Path, monkeypatch) -> None:
     """-i with a PPO zip for --algo hre: HRE.from_pretrained (the PPO weights), filler: pretrained is that zip."""
-    pretrained = logs / "ppo" / f"{TAG}_1" / f"{TAG}.zip"
+    pretrained = pi0(logs)
     run_train(
         monkeypatch,
         *("--algo", "hre", "--env", "rlhg/Tag-v0", "-conf", CONFIGS / "hre.yml", "-f", tmp_path, "--verbose", 0),
@@ -261,6 +320,25 @@ def test_trained_agent_ppo_zip_starts_hre(logs: pathlib.Path, tmp_path: pathlib.
     )
 
 
+def test_ppo_pretrained_agent_continues_the_zip(logs: pathlib.Path, tmp_path: pathlib.Path, monkeypatch, capsys) -> None:
+    """pretrained_agent for --algo ppo is -i: PPO.load(zip, env, **hyperparameters), pi_0's weights (learning rate 0
+    here), not a fresh policy; not with -i as well, nor with -optimize (rl-zoo3's trials start from scratch)."""
+    argv = ("--algo", "ppo", "--env", "rlhg/Tag-v0", "-conf", CONFIGS / "ppo.yml", "--verbose", 0, "--eval-freq", -1)
+    params = ("-params", f"pretrained_agent:'{pi0(logs)}'", "learning_rate:0.0", "n_envs:1", "n_steps:64", "batch_size:64")
+    run_train(monkeypatch, *argv, "-n", 64, "-f", tmp_path / "l", *params)
+    assert "Loading pretrained agent" in capsys.readouterr().out  # rl-zoo3's -i path
+    continued = ALGOS["ppo"].load(tmp_path / "l" / "ppo" / f"{TAG}_1" / f"{TAG}.zip", device="cpu")
+    start = ALGOS["ppo"].load(pi0(logs), device="cpu")
+    assert continued.num_timesteps == 64
+    for name, value in start.policy.state_dict().items():
+        np.testing.assert_array_equal(continued.policy.state_dict()[name].numpy(), value.numpy(), err_msg=name)
+    with pytest.raises(ValueError, match=r"-i/--trained-agent .* give either it or pretrained_agent"):
+        run_train(monkeypatch, *argv, "-f", tmp_path / "l2", *params, "-i", pi0(logs))
+    with pytest.raises(ValueError, match=r"pretrained_agent .* with -optimize is for --algo rlhg/hre"):
+        run_train(monkeypatch, *argv, "-f", tmp_path / "l3", *params, "-optimize", "--n-trials", 1)
+    assert no_run_folders(tmp_path / "l2") and no_run_folders(tmp_path / "l3")
+
+
 # ------------------------------------------------------------------------------------------ bad input
 
 
@@ -270,7 +348,7 @@ def no_run_folders(folder: pathlib.Path) -> bool:
 
 def test_unknown_yaml_key_names_key_file_and_algo(tmp_path: pathlib.Path, monkeypatch) -> None:
     config = tmp_path / "bad.yml"
-    entry = yaml.safe_load((CONFIGS / "ppo.yml").read_text())["rlhg/Tag-v0"]
+    entry = yaml.safe_load((CONFIGS / "ppo_pretrain.yml").read_text())["rlhg/Tag-v0"]
     config.write_text(yaml.safe_dump({"rlhg/Tag-v0": {**entry, "alpha": 2.0}}))  # alpha is RLHG's, not PPO's
     with pytest.raises(ValueError, match=r"Unknown hyperparameter 'alpha' for --algo ppo \(PPO\).*bad\.yml"):
         run_train(monkeypatch, "--algo", "ppo", "--env", "rlhg/Tag-v0", "-conf", config, "-n", 64, "-f", tmp_path / "l")
@@ -295,7 +373,7 @@ def test_missing_pretrained_agent(tmp_path: pathlib.Path, monkeypatch) -> None:
 
 def test_pretrained_agent_of_another_game(logs: pathlib.Path, tmp_path: pathlib.Path, monkeypatch) -> None:
     """A Tag agent for KAZ: refused as the seat filler (beta < 1) and as the agent to fine-tune (beta = 1)."""
-    tag_zip = logs / "ppo" / f"{TAG}_1" / f"{TAG}.zip"
+    tag_zip = pi0(logs)
     argv = ("--algo", "hre", "--env", "rlhg/KAZ-v0", "-conf", CONFIGS / "hre.yml", "-f", tmp_path, "--verbose", 0, "-n", 64)
     with pytest.raises(
         ValueError, match=r"pretrained_agent .*rlhg-Tag-v0\.zip.*hre\.yml.* does not fit rlhg/KAZ-v0 as the filler"
@@ -329,7 +407,7 @@ def test_rlhg_optimization_builds_trials_from_the_pretrained_agent(logs: pathlib
     """-optimize with pretrained_agent: every trial is RLHG.from_pretrained (else "gain" could not train), beta sampled."""
     import optuna
 
-    pretrained = logs / "ppo" / f"{TAG}_1" / f"{TAG}.zip"
+    pretrained = pi0(logs)
     storage = tmp_path / "rlhg.log"
     run_train(
         monkeypatch,
@@ -350,7 +428,7 @@ def test_trained_agent_rlhg_zip_continues_without_stage_one(
     rlhg_run: pathlib.Path, logs: pathlib.Path, tmp_path: pathlib.Path, monkeypatch
 ) -> None:
     """-i with an RLHG zip continues it; pretrained_agent then only names the filler of agent-only episodes."""
-    pretrained = logs / "ppo" / f"{TAG}_1" / f"{TAG}.zip"
+    pretrained = pi0(logs)
     run_train(
         monkeypatch,
         *("--algo", "rlhg", "--env", "rlhg/Tag-v0", "-conf", CONFIGS / "rlhg.yml", "-f", tmp_path, "--verbose", 0),
@@ -408,7 +486,7 @@ def test_init_policy_from_in_the_cli(tmp_path, monkeypatch, capsys):
 
     path = tmp_path / "clone.zip"
     PPO("MlpPolicy", gym.make("rlhg/Tag-v0"), n_steps=32, batch_size=32, seed=1).save(path)
-    base = ("--algo", "ppo", "--env", "rlhg/Tag-v0", "-conf", CONFIGS / "ppo.yml", "-n", 64, "--verbose", 0)
+    base = ("--algo", "ppo", "--env", "rlhg/Tag-v0", "-conf", CONFIGS / "ppo_pretrain.yml", "-n", 64, "--verbose", 0)
     run_train(monkeypatch, *base, "-f", tmp_path / "logs", "-params", f"init_policy_from:'{path}'")
     assert f"Actor initialised from {path} (6 tensors)" in capsys.readouterr().out
     saved = yaml.safe_load((tmp_path / "logs" / "ppo" / f"{TAG}_1" / TAG / "config.yml").read_text())
@@ -429,7 +507,8 @@ def test_eval_deterministic_false_makes_the_periodic_evaluation_sample(tmp_path,
         original(self, *args, **kwargs)
 
     monkeypatch.setattr(callbacks.HumanEvalCallback, "__init__", recording_init)
-    argv = ("--algo", "ppo", "--env", "rlhg/Tag-v0", "-conf", CONFIGS / "ppo.yml", "-n", 128, "-f", tmp_path, "--verbose", 0)
+    argv = ("--algo", "ppo", "--env", "rlhg/Tag-v0", "-conf", CONFIGS / "ppo_pretrain.yml", "-n", 128, "-f", tmp_path)
+    argv += ("--verbose", 0)
     argv += ("--eval-freq", 64, "--eval-episodes", 1)
     params = ("-params", "n_envs:1", "n_steps:64", "batch_size:64")
     run_train(monkeypatch, *argv, *params)
