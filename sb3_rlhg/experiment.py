@@ -270,7 +270,7 @@ def verdict(results: list[PipelineResult], agent: str, reference: str = "ppo_con
     line = f"{agent} vs {reference}: human return {human}, task return {task} (95 % CIs over {human.over}): "
     if not human.distinguishable:
         more = "more seeds (--seeds 0 1 2 3 4)" if len(results) > 1 else "several seeds (--seeds 0 1 2 3 4)"
-        return line + f"no human difference distinguishable at this many episodes and seeds; run {more} or episodes"
+        return line + f"no human difference distinguishable at this many episodes and seeds; run {more} or more episodes"
     direction = "raised" if human.mean > 0 else "lowered"
     cost = "at no distinguishable task cost" if not task.distinguishable else f"with the task return {task.mean:+.2f}"
     return line + f"{agent} {direction} the human's return, {cost}"
