@@ -44,7 +44,7 @@ def human_data_path(split: str = "train") -> Path:
     """
     if split not in SPLITS:
         raise ValueError(f"Unknown split {split!r} of the Overcooked human data: expected one of {list(SPLITS)}")
-    from wrappers.overcooked.env import overcooked_package_dir
+    from wrappers.overcooked.package import overcooked_package_dir
 
     return overcooked_package_dir() / "data" / "human_data" / f"clean_{split}_trials.pickle"
 

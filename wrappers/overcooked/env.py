@@ -11,56 +11,32 @@ Coordination") were recorded in, where a pot starts cooking by itself when its t
 
 With both, the MDP replays every recorded trial step for step (see :mod:`wrappers.overcooked.data`).
 
-Importing: the package's ``overcooked_ai_py/__init__.py`` imports ``gym`` (to register a gym env) and
-its ``overcooked_env.py`` / planners use ``np.Inf`` (removed in NumPy 2). We only need
-``mdp/overcooked_mdp.py`` (NumPy only), so :func:`load_overcooked_mdp` registers the package without
-running its ``__init__`` and imports that submodule; ``gym`` is never needed. The 96-dim featurisation
+Importing: :mod:`wrappers.overcooked.package` imports ``mdp/overcooked_mdp.py`` without running the
+package's ``__init__`` (it imports ``gym``); ``gym`` is never needed. The 96-dim featurisation
 (``OvercookedGridworld.featurize_state``) asks a motion planner for walking distances; the package's
 ``MotionPlanner`` needs scipy, uses ``np.Inf`` and is normally cached as a pickle inside
 site-packages, so :class:`WalkingDistances` answers the same queries from a breadth-first search
 (``tests/test_overcooked_env.py`` checks it against ``MotionPlanner`` distance for distance).
+Observations are computed by :mod:`wrappers.overcooked.features` (``featurizer="numpy"``: the package's
+arrays from tables precomputed per layout, about 10-30x faster) or by the package's own functions
+(``featurizer="overcooked-ai"``).
 
 Actions (the package's ``Action.INDEX_TO_ACTION``): 0 north, 1 south, 2 east, 3 west, 4 stay, 5 interact.
 """
 
 from __future__ import annotations
 
-import importlib
-import importlib.util
-import sys
 from collections import deque
-from pathlib import Path
-from types import ModuleType
 from typing import Any
 
 import numpy as np
 from gymnasium import spaces
 from pettingzoo.utils.env import ParallelEnv
 
-INSTALL_HINT = "pip install overcooked-ai==1.1.0 --no-deps (scripts/setup.sh does it)"
+from wrappers.overcooked.features import FEATURIZERS, NumpyFeaturizer, PackageFeaturizer, make_featurizer
 
-
-def overcooked_package_dir() -> Path:
-    """Folder of the installed ``overcooked_ai_py`` package (found without importing it)."""
-    spec = importlib.util.find_spec("overcooked_ai_py")
-    if spec is None or not spec.submodule_search_locations:
-        raise ImportError(f"overcooked-ai is not installed: {INSTALL_HINT}")
-    return Path(list(spec.submodule_search_locations)[0])
-
-
-def load_overcooked_mdp() -> ModuleType:
-    """Import ``overcooked_ai_py.mdp.overcooked_mdp`` without running the package ``__init__`` (it imports gym).
-
-    :return: the ``overcooked_mdp`` module
-    """
-    if "overcooked_ai_py" not in sys.modules:
-        spec = importlib.util.find_spec("overcooked_ai_py")
-        if spec is None or not spec.submodule_search_locations:
-            raise ImportError(f"overcooked-ai is not installed: {INSTALL_HINT}")
-        # An empty package module with the real search path: submodules import normally from it.
-        sys.modules["overcooked_ai_py"] = importlib.util.module_from_spec(spec)
-    return importlib.import_module("overcooked_ai_py.mdp.overcooked_mdp")
-
+# INSTALL_HINT and overcooked_package_dir are re-exported: callers have imported them from here
+from wrappers.overcooked.package import INSTALL_HINT, load_overcooked_mdp, overcooked_package_dir  # noqa: F401
 
 _mdp = load_overcooked_mdp()
 Action = _mdp.Action
@@ -280,6 +256,14 @@ class OvercookedParallelEnv(ParallelEnv):
     :param reward_shaping: weight of the shaped rewards (0: soups only)
     :param counter_goals: let the featurisation see objects on counters (see :class:`WalkingDistances`);
         False as in the package's environment
+    :param featurizer: what computes the observations: ``"numpy"`` (default,
+        :class:`~wrappers.overcooked.features.NumpyFeaturizer`: the package's arrays, exactly, from tables
+        precomputed for the layout) or ``"overcooked-ai"`` (the package's own ``featurize_state`` /
+        ``lossless_state_encoding``, the reference, ~10-30x slower). Both give the same observations (tested
+        on every state of the human trials and on random rollouts), so a clone or an agent plays the same
+        with either; ``"overcooked-ai"`` is there to check a new layout against
+        (:func:`~wrappers.overcooked.features.check_featurizer`). On a grid the tables cannot describe,
+        ``"numpy"`` falls back to the package's functions with a warning naming the layout.
     :param render_mode: ``None``, ``"ansi"`` (``render`` returns the package's ``state_string``) or
         ``"human"`` (``render`` prints it)
     """
@@ -298,9 +282,12 @@ class OvercookedParallelEnv(ParallelEnv):
         observation: str = "featurized",
         reward_shaping: float = 0.0,
         counter_goals: bool = False,
+        featurizer: str = "numpy",
         render_mode: str | None = None,
     ) -> None:
         check_layout(layout)
+        if featurizer not in FEATURIZERS:
+            raise ValueError(f"Unknown Overcooked featurizer {featurizer!r}: expected one of {list(FEATURIZERS)}")
         if observation not in OBSERVATIONS:
             raise ValueError(f"Unknown Overcooked observation {observation!r}: expected one of {list(OBSERVATIONS)}")
         if int(horizon) < 1:
@@ -316,6 +303,8 @@ class OvercookedParallelEnv(ParallelEnv):
         self.render_mode = render_mode
         self.mdp = make_mdp(layout)
         self.distances = WalkingDistances(self.mdp, self.mdp.get_counter_locations() if counter_goals else [])
+        self.featurizer_name = featurizer
+        self.featurizer: NumpyFeaturizer | PackageFeaturizer = make_featurizer(featurizer, self.mdp, self.distances)
         self.possible_agents = list(SEATS)
         self.agents: list[str] = []
         if observation == "featurized":
@@ -345,10 +334,13 @@ class OvercookedParallelEnv(ParallelEnv):
 
     def observe(self, state: Any) -> dict[str, np.ndarray]:
         """Both seats' observations of ``state`` (an ``OvercookedState``)."""
+        if self.featurizer.mdp is not self.mdp or self.featurizer.distances is not self.distances:
+            # the MDP or planner was replaced after construction: tables of the old one would be wrong in silence
+            self.featurizer = make_featurizer(self.featurizer_name, self.mdp, self.distances)
         if self.observation == "featurized":
-            per_player = self.mdp.featurize_state(state, self.distances, num_pots=2)
+            per_player = self.featurizer.featurize(state)
         else:
-            per_player = self.mdp.lossless_state_encoding(state, horizon=self.horizon)
+            per_player = self.featurizer.lossless(state, self.horizon)
         return {seat: np.asarray(obs, dtype=np.float32) for seat, obs in zip(self.possible_agents, per_player, strict=True)}
 
     def reset(self, seed: int | None = None, options: dict | None = None) -> tuple[dict[str, np.ndarray], dict[str, dict]]:
