@@ -98,6 +98,9 @@ class OvercookedGame(Game):
     :param reward_shaping: weight of the package's shaped rewards in the task reward (0: soups only);
         can be changed between episodes (:attr:`reward_shaping`) to anneal it
     :param counter_goals: let the featurisation see objects on counters (off in the package's own env)
+    :param featurizer: ``"numpy"`` (default: tables precomputed per layout) or ``"overcooked-ai"`` (the
+        package's own functions); the same observations either way (see
+        :class:`wrappers.overcooked.env.OvercookedParallelEnv`), so it is no setting a clone depends on
     :param env: an already built :class:`wrappers.overcooked.env.OvercookedParallelEnv` to use
     :param render_mode: ``None`` or ``"ansi"``
     """
@@ -113,11 +116,14 @@ class OvercookedGame(Game):
         observation: str = "featurized",
         reward_shaping: float = 0.0,
         counter_goals: bool = False,
+        featurizer: str = "numpy",
         env: ParallelEnv | None = None,
         render_mode: str | None = None,
     ) -> None:
         if layout not in LAYOUT_NAMES:
             raise ValueError(f"Unknown Overcooked layout {layout!r}: expected one of {list(LAYOUT_NAMES)}")
+        # kept out of settings: they describe what a clone was trained on, and both featurizers agree
+        self.featurizer = featurizer
         self.settings = {
             "layout": layout,
             "observation": observation,
@@ -130,7 +136,9 @@ class OvercookedGame(Game):
     def make_env(self) -> ParallelEnv:
         from wrappers.overcooked.env import OvercookedParallelEnv  # imports overcooked-ai
 
-        return OvercookedParallelEnv(horizon=self.max_cycles, render_mode=self.render_mode, **self.settings)
+        return OvercookedParallelEnv(
+            horizon=self.max_cycles, render_mode=self.render_mode, featurizer=self.featurizer, **self.settings
+        )
 
     @property
     def reward_shaping(self) -> float:
@@ -151,7 +159,8 @@ class OvercookedGame(Game):
         """The partner a name stands for: a committed clone of this layout, or ``"random"``.
 
         ``"bc"`` and ``"h_proxy"`` load the layout's clone (:func:`clone_path`) as a
-        :class:`wrappers.PolicyPartner` that samples its actions; ``"expert"``, the embedding's default
+        :class:`wrappers.PolicyPartner` that samples its actions (a
+        :class:`~wrappers.overcooked.partner.ClonePartner`: the same actions, faster); ``"expert"``, the embedding's default
         partner, is ``"bc"`` (Overcooked has no scripted levels), so ``gym.make`` needs no partner.
         ``"h_proxy_noisy"`` is H_proxy pressing a random key a quarter of the time (:data:`NOISY_CLONES`), a
         partner no config trains with.
@@ -179,7 +188,7 @@ class OvercookedGame(Game):
         )
 
     def _clone(self, name: str, seat: str) -> Any:
-        from wrappers.partners.policy import PolicyPartner  # imports torch
+        from wrappers.overcooked.partner import ClonePartner  # imports torch
 
         layout = self.settings["layout"]
         trained = clone_report(layout)["settings"]
@@ -194,8 +203,9 @@ class OvercookedGame(Game):
                 f"The committed {name} clone of {layout} was trained with other game settings "
                 f"(setting: (clone's, this game's)): {differing}; pass a clone of your own as partner="
             )
-        # behaviour-cloned humans sample their actions, as report.json measured them playing
-        partner = PolicyPartner.load(str(clone_path(layout, name)), deterministic=False)
+        # behaviour-cloned humans sample their actions, as report.json measured them playing; ClonePartner
+        # is PolicyPartner with a leaner forward pass (the same actions from the same seed)
+        partner = ClonePartner.load(str(clone_path(layout, name)), deterministic=False)
         partner.check_spaces(seat, self.env.observation_space(seat), self.env.action_space(seat))
         return partner
 
