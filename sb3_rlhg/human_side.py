@@ -377,6 +377,11 @@ class HumanSide:
         returns (lambda-returns bootstrapped with ``V_phi``). The policy is not updated. Stage I
         steps do not count towards ``num_timesteps``.
 
+        Stage I collects whole rollouts (``n_steps * n_envs`` steps): ``total_timesteps`` rounded up to them.
+        Interrupted (``KeyboardInterrupt``, Ctrl-C), it re-raises, as SB3's ``learn`` does, with the model as before the
+        call but for ``V_phi``'s partly fitted weights: ``stage`` back to ``"enhance"``, ``num_timesteps`` restored and
+        ``primitive_value_fitted`` False, so that ``learn`` runs Stage I again (or asks for it); the model can be saved.
+
         :param total_timesteps: environment steps to collect
         :param callback: callback(s) called at every step
         :param log_interval: log every ``log_interval`` rollouts
@@ -384,6 +389,8 @@ class HumanSide:
         :param progress_bar: show a progress bar (tqdm and rich)
         """
         timesteps_before, episodes_before = self.num_timesteps, self._episode_num
+        # V_phi is fitted only once this call completes: a partial fit (Ctrl-C, an error) is not taken for a fitted one.
+        self.primitive_value_fitted = False
         self.stage = "primitive"
         self._primitive_present_samples = 0
         # Stage I leaves no trace on the training stream: its action sampling draws from a torch RNG of its own
@@ -392,6 +399,9 @@ class HumanSide:
             th.manual_seed(self._human_seed(stream=1))
             try:
                 total_timesteps, callback = self._setup_learn(total_timesteps, callback, True, tb_log_name, progress_bar)
+                # The loop below collects whole rollouts; the progress bar reads its total from these locals.
+                rollout = self.n_steps * self.n_envs
+                total_timesteps = -(-total_timesteps // rollout) * rollout
                 callback.on_training_start(locals(), globals())
                 iteration = 0
                 assert self.env is not None

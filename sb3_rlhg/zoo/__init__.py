@@ -35,6 +35,8 @@ human_results`` plots it.
 
 from __future__ import annotations
 
+import sys
+
 import gymnasium as gym
 from rl_zoo3.hyperparams_opt import HYPERPARAMS_CONVERTER, HYPERPARAMS_SAMPLER
 from rl_zoo3.utils import ALGOS
@@ -46,6 +48,7 @@ from sb3_rlhg.zoo.callbacks import HumanReturnPrinter
 from sb3_rlhg.zoo.manager import (
     ACTOR_PREFIXES,
     RLHGExperimentManager,
+    RunInterrupted,
     _constructor_parameters,
     create_test_env,
     from_pretrained,
@@ -81,13 +84,26 @@ def register() -> None:
 
 
 def train() -> None:
-    """``python -m rl_zoo3.train`` with RLHG/HRE, the project's games and :class:`RLHGExperimentManager`."""
+    """
+    ``python -m rl_zoo3.train`` with RLHG/HRE, the project's games and :class:`RLHGExperimentManager`.
+
+    Ctrl-C in Stage II is rl-zoo3's: it stops training and saves the model (exit status 0). Anywhere else (setting
+    the run up, Stage I) nothing is saved and no half-made run folder is left: one line says so, without a traceback,
+    and the exit status is 130 (a shell's for SIGINT), so that scripts running the command do not take it for a run.
+    """
     import rl_zoo3.train
 
     register()
     # train() builds the manager by this module-level name; it is the one thing swapped.
     rl_zoo3.train.ExperimentManager = RLHGExperimentManager  # type: ignore[misc]
-    rl_zoo3.train.train()
+    try:
+        rl_zoo3.train.train()
+    except RunInterrupted as interrupted:
+        print(interrupted, file=sys.stderr)
+        raise SystemExit(130) from None
+    except KeyboardInterrupt:
+        print("Interrupted before or after training: no model saved", file=sys.stderr)
+        raise SystemExit(130) from None
 
 
 def enjoy() -> None:
@@ -105,6 +121,7 @@ __all__ = [
     "RLHG_ZOO_KEYS",
     "TEAM_ENV_IDS",
     "RLHGExperimentManager",
+    "RunInterrupted",
     "create_test_env",
     "enjoy",
     "from_pretrained",

@@ -36,7 +36,7 @@ HOOKS: tuple[Hook, ...] = (
     Hook(
         "rl_zoo3.exp_manager:ExperimentManager.setup_experiment",
         ("self",),
-        "apply init_policy_from to the new model; remove a half-made run folder on error",
+        "apply init_policy_from to the new model; remove the folders it made (run folder, empty log folders) on error",
     ),
     Hook(
         "rl_zoo3.exp_manager:ExperimentManager._load_pretrained_agent",
@@ -46,7 +46,7 @@ HOOKS: tuple[Hook, ...] = (
     Hook(
         "rl_zoo3.exp_manager:ExperimentManager.learn",
         ("self", "model"),
-        "progress.csv in the run folder, the human-return callback, Stage I with its own monitor files",
+        "progress.csv in the run folder, the human-return callback, Stage I (own monitor files; Ctrl-C: no run folder)",
     ),
     Hook(
         "rl_zoo3.exp_manager:ExperimentManager.create_envs",
@@ -94,7 +94,13 @@ HOOKS: tuple[Hook, ...] = (
 )
 
 #: ExperimentManager attributes set in its ``__init__`` that the overrides read
-ATTRIBUTES = ("_eval_env_kwargs_args", "vec_env_wrapper", "n_evaluations", "trial_id", "env_kwargs", "eval_env_kwargs")
+ATTRIBUTES = (
+    *("_eval_env_kwargs_args", "vec_env_wrapper", "n_evaluations", "trial_id", "env_kwargs", "eval_env_kwargs"),
+    *("log_folder", "log_path", "save_path", "show_progress"),  # the folders a failed or interrupted run removes
+)
+
+#: rl-zoo3 scripts whose parser :mod:`sb3_rlhg.cli_help` reads from their source, for a quick ``--help``
+SCRIPTS_READ_FOR_HELP = ("train", "enjoy")
 
 
 def _resolve(target: str) -> object:
@@ -124,4 +130,11 @@ def check_hooks() -> list[str]:
     problems += [
         f"ExperimentManager.__init__ no longer sets self.{name}" for name in ATTRIBUTES if f"self.{name}" not in init_source
     ]
+    from sb3_rlhg.cli_help import zoo_parser
+
+    for script in SCRIPTS_READ_FOR_HELP:
+        try:
+            zoo_parser(script)
+        except Exception as error:
+            problems.append(f"the parser of rl_zoo3.{script} cannot be read from its source ({error}): --help is slow again")
     return problems

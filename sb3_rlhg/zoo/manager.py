@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import inspect
 import os
@@ -15,7 +16,7 @@ import optuna
 from rl_zoo3.exp_manager import ExperimentManager
 from rl_zoo3.utils import ALGOS
 from stable_baselines3.common.base_class import BaseAlgorithm
-from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
+from stable_baselines3.common.callbacks import BaseCallback, EvalCallback, ProgressBarCallback
 from stable_baselines3.common.logger import CSVOutputFormat
 from stable_baselines3.common.utils import configure_logger
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
@@ -101,6 +102,10 @@ def from_pretrained(algo_class: type[RLHG], pretrained_agent: str, env: VecEnv, 
         ) from error
 
 
+class RunInterrupted(KeyboardInterrupt):
+    """Ctrl-C outside rl-zoo3's own catch (which saves the model in Stage II); the message says what was kept."""
+
+
 class RLHGExperimentManager(ExperimentManager):
     """
     rl-zoo3's ``ExperimentManager`` with the RLHG YAML keys (see :mod:`sb3_rlhg.zoo`), the team games
@@ -118,6 +123,7 @@ class RLHGExperimentManager(ExperimentManager):
         self._is_rlhg = False
         # create_envs swaps the env kwargs for rl-zoo3's create_envs; Optuna's n_jobs threads share the manager
         self._env_lock = threading.Lock()
+        self._new_folders: list[str] = []  # the folders setup_experiment made (log folder, algo folder, run folder)
 
     # -- hyperparameters ---------------------------------------------------------------------------------------
 
@@ -136,8 +142,9 @@ class RLHGExperimentManager(ExperimentManager):
             env_kwargs["beta"] = beta
             hyperparams["env_kwargs"] = env_kwargs
         if self._eval_env_kwargs_args is None:
-            # rl-zoo3 2.9.2 evaluates with the YAML env_kwargs only if --env-kwargs was also given: always use them
-            self.eval_env_kwargs = env_kwargs
+            # rl-zoo3 2.9.2 evaluates with the YAML env_kwargs only if --env-kwargs was also given: always use them,
+            # as the evaluation sees them (rl-zoo3 prints these)
+            self.eval_env_kwargs = self._for_evaluation(env_kwargs)
         saved_hyperparams = {key: hyperparams[key] for key in sorted(hyperparams)}
         return hyperparams, saved_hyperparams
 
@@ -223,18 +230,35 @@ class RLHGExperimentManager(ExperimentManager):
     # -- model ---------------------------------------------------------------------------------------------------
 
     def setup_experiment(self) -> tuple[BaseAlgorithm, dict[str, Any]] | None:
-        existed = os.path.isdir(self.save_path)
+        self._new_folders = [path for path in (self.log_folder, self.log_path, self.save_path) if not os.path.isdir(path)]
         try:
             result = super().setup_experiment()
             if result is not None and self.init_policy_from is not None and not self.continue_training:
                 names = init_actor_from(result[0], self.init_policy_from)
                 print(f"Actor initialised from {self.init_policy_from} ({len(names)} tensors)")
             return result
+        except KeyboardInterrupt:
+            self._remove_new_folders()
+            raise RunInterrupted("Interrupted while setting the run up: nothing trained, no run folder left") from None
         except BaseException:
-            # No half-made run folder: it would look like a run to get_latest_run_id and the plot scripts.
-            if not existed and os.path.isdir(self.save_path):
-                shutil.rmtree(self.save_path, ignore_errors=True)
+            self._remove_new_folders()
             raise
+
+    def _remove_new_folders(self) -> bool:
+        """
+        Remove what setup_experiment made: a half-made run folder would look like a run to get_latest_run_id and the
+        plot scripts, and a failed run should leave no empty ``logs/<algo>/`` behind. Returns whether the run folder
+        was removed (it is kept if it existed before).
+        """
+        removed = False
+        for folder in reversed(self._new_folders):
+            if os.path.normpath(folder) == os.path.normpath(self.save_path):
+                shutil.rmtree(folder, ignore_errors=True)
+                removed = not os.path.isdir(folder)
+            else:
+                with contextlib.suppress(OSError):  # only if empty: another run may have written there since
+                    os.rmdir(folder)
+        return removed
 
     def _load_pretrained_agent(self, hyperparams: dict[str, Any], env: VecEnv) -> BaseAlgorithm:
         algo_class = ALGOS[self.algo]
@@ -262,20 +286,52 @@ class RLHGExperimentManager(ExperimentManager):
         if not isinstance(model, HumanSide):
             self.callbacks.append(HumanReturnCallback())
         elif model.stage_one_pending:
-            # Stage I's episodes go to stage1/*.monitor.csv, so that rl-zoo3's plot_train (which globs the run's
-            # *.monitor.csv) shows Stage II only, on Stage II's own step count.
-            with monitor_files_in(model.get_env(), os.path.join(self.save_path, "stage1")):
-                model.estimate_primitive_value(model.primitive_value_timesteps, progress_bar=self.show_progress)
+            self._stage_one(model)
         super().learn(model)
 
+    def _stage_one(self, model: HumanSide) -> None:
+        """
+        Stage I, before rl-zoo3's ``learn`` (whose ``try`` saves the model on Ctrl-C in Stage II only). Interrupted or
+        failed, it leaves no run folder: a V_phi fitted on part of Stage I is not a fitted one, and the same command
+        starts over. Stage I's episodes go to ``stage1/*.monitor.csv``, so that rl-zoo3's ``plot_train`` (which globs
+        the run's ``*.monitor.csv``) shows Stage II only, on Stage II's own step count.
+
+        :raises RunInterrupted: on Ctrl-C, once the run folder is removed
+        """
+        # Our own progress bar rather than progress_bar=True, to close it on Ctrl-C as rl-zoo3 closes Stage II's.
+        progress = ProgressBarCallback() if self.show_progress else None
+        try:
+            with monitor_files_in(model.get_env(), os.path.join(self.save_path, "stage1")):
+                model.estimate_primitive_value(model.primitive_value_timesteps, callback=progress)
+        except BaseException as error:
+            removed = self._remove_new_folders()  # first: it is what a second Ctrl-C should not stop half-way
+            if getattr(progress, "pbar", None) is not None:
+                progress.pbar.close()  # type: ignore[union-attr]
+            with contextlib.suppress(EOFError):
+                model.get_env().close()
+            if not isinstance(error, KeyboardInterrupt):
+                raise
+            kept = f"removed the run folder {self.save_path}" if removed else f"left {self.save_path} as it was"
+            raise RunInterrupted(
+                f"Interrupted in Stage I (V_phi not fitted, nothing trained, no model saved): {kept}; "
+                "run the same command again to start over"
+            ) from None
+
     # -- envs and callbacks --------------------------------------------------------------------------------------
+
+    def _for_evaluation(self, env_kwargs: dict[str, Any]) -> dict[str, Any]:
+        """The periodic evaluation's env kwargs: human-agent episodes only (what the human gain is about), with the
+        training observations (the task-gate flag kept); unless ``--eval-env-kwargs`` gives them."""
+        env_kwargs = dict(env_kwargs)
+        if self._eval_env_kwargs_args is None and env_kwargs.get("beta", 1.0) < 1.0:
+            env_kwargs.update(beta=1.0, task_gate=env_kwargs.get("task_gate", True))
+        return env_kwargs
 
     def _env_kwargs_for(self, eval_env: bool) -> dict[str, Any]:
         env_kwargs = dict(self.eval_env_kwargs if eval_env else self.env_kwargs)
         env_kwargs.update(getattr(_trial_env, "overrides", {}))
-        if eval_env and self._eval_env_kwargs_args is None and env_kwargs.get("beta", 1.0) < 1.0:
-            # Evaluate human-agent episodes only (what the human gain is about), with the training observations.
-            env_kwargs.update(beta=1.0, task_gate=env_kwargs.get("task_gate", True))
+        if eval_env:
+            env_kwargs = self._for_evaluation(env_kwargs)  # again: an Optuna trial's beta is the training env's
         return resolve_partners(env_kwargs, self.pretrained_agent)
 
     def create_envs(self, n_envs: int, eval_env: bool = False, no_log: bool = False) -> VecEnv:
