@@ -12,7 +12,9 @@ import zipfile
 from collections.abc import Callable
 from typing import Any
 
+import gymnasium as gym
 import optuna
+from gymnasium.envs.registration import load_env_creator
 from rl_zoo3.exp_manager import ExperimentManager
 from rl_zoo3.utils import ALGOS
 from stable_baselines3.common.base_class import BaseAlgorithm
@@ -324,8 +326,20 @@ class RLHGExperimentManager(ExperimentManager):
         training observations (the task-gate flag kept); unless ``--eval-env-kwargs`` gives them."""
         env_kwargs = dict(env_kwargs)
         if self._eval_env_kwargs_args is None and env_kwargs.get("beta", 1.0) < 1.0:
-            env_kwargs.update(beta=1.0, task_gate=env_kwargs.get("task_gate", True))
+            env_kwargs.update(beta=1.0, task_gate=self._training_task_gate(env_kwargs))
         return env_kwargs
+
+    def _training_task_gate(self, env_kwargs: dict[str, Any]) -> bool:
+        """Whether the training env (``beta < 1``) appends the task-gate flag: its ``task_gate`` argument, else the env
+        class's default, where ``None`` (the PettingZoo games' ``SingleAIEnv``) means gated when ``beta < 1``."""
+        if "task_gate" in env_kwargs:
+            return bool(env_kwargs["task_gate"])
+        spec = gym.spec(self.env_name.gym_id)
+        if "task_gate" in spec.kwargs:
+            return bool(spec.kwargs["task_gate"])
+        creator = load_env_creator(spec.entry_point) if isinstance(spec.entry_point, str) else spec.entry_point
+        parameter = inspect.signature(creator).parameters.get("task_gate")
+        return True if parameter is None or parameter.default in (None, inspect.Parameter.empty) else bool(parameter.default)
 
     def _env_kwargs_for(self, eval_env: bool) -> dict[str, Any]:
         env_kwargs = dict(self.eval_env_kwargs if eval_env else self.env_kwargs)

@@ -215,3 +215,17 @@ def test_printed_eval_env_kwargs_are_those_the_evaluation_uses(tmp_path, monkeyp
     # evaluation: human-agent episodes only, with the training observations (the task-gate flag)
     assert ast.literal_eval(printed["eval_env_kwargs"]) == {**env_kwargs, "beta": 1.0, "task_gate": True}
     assert betas == [[1.0]]
+
+
+def test_evaluation_keeps_the_training_observations_of_an_ungated_env(tmp_path, monkeypatch, capsys) -> None:
+    """CoinShare with beta < 1 has no task-gate flag unless asked (unlike the PettingZoo games): neither has its
+    human-agent-only evaluation env, or the agent would be evaluated on observations of another shape."""
+    entry = {"n_envs": 1, "n_timesteps": 128, "policy": "MlpPolicy", "n_steps": 64, "batch_size": 64, "n_epochs": 1}
+    entry["env_kwargs"] = {"beta": 0.8}
+    config = tmp_path / "coin_ppo.yml"
+    config.write_text(yaml.safe_dump({"rlhg/CoinShare-v0": entry}))
+    argv = ("--algo", "ppo", "--env", "rlhg/CoinShare-v0", "-conf", config, "-n", 128, "-f", tmp_path / "logs")
+    run_train(monkeypatch, *argv, "--verbose", 0, "--eval-freq", 64, "--eval-episodes", 2)
+    printed = dict(line.split("=", 1) for line in capsys.readouterr().out.splitlines() if "env_kwargs={" in line)
+    assert ast.literal_eval(printed["eval_env_kwargs"]) == {"beta": 1.0, "task_gate": False}
+    assert (tmp_path / "logs" / "ppo" / f"{COIN}_1" / "evaluations.npz").is_file()
