@@ -45,15 +45,22 @@ def test_stage_one_converges_to_the_closed_form_primitive_value():
     assert model.primitive_value_explained_variance > 0.3
 
 
+#: The human critics' settings the mode comparison was measured with (the defaults before 2026-12-18). With the
+#: defaults since (lr 1e-3, 10 Stage I epochs) positive_gain also left the coin 0.996 of the time on this seed
+#: (docs/findings.md): the slow-down is a property of these settings, not shown for the new ones.
+MEASURED_HUMAN_CRITICS = {"human_learning_rate": 3e-4, "primitive_value_epochs": None}
+
+
 @pytest.mark.trains
 def test_the_modes_that_share_an_expected_gradient_learn_alike_and_the_outcome_mask_slows_learning():
     """
     gain and hre differ by a state-only baseline, so they follow the same expected policy gradient; positive_gain's
     mask 1(Delta > 0) depends on the sampled outcome (here mostly the human's own coin, which no action changes), so
-    it drops much of the signal that LEAVE beats TAKE (docs/theory.md). From the same pi_0 with the same seed and
-    steps: gain and hre both learn to leave the coin when the human can reach it and to help when it cannot, keep
-    the task return and raise the human's; positive_gain still leaves far less often. Measured on 3 seeds
-    (docs/findings.md): after 30k steps, LEAVE-when-reachable 0.97-0.99 for gain and hre, 0.53-0.74 for positive_gain.
+    it drops much of the signal that LEAVE beats TAKE (docs/theory.md). From the same pi_0 with the same seed, steps
+    and human critics' settings: gain and hre both learn to leave the coin when the human can reach it and to help
+    when it cannot, keep the task return and raise the human's; positive_gain still leaves far less often. Measured
+    on 3 seeds (docs/findings.md): after 30k steps, LEAVE-when-reachable 0.97-0.99 for gain and hre, 0.53-0.74 for
+    positive_gain.
     """
     hyperparameters = {"n_steps": 256, "batch_size": 256, "n_epochs": 4, "learning_rate": 1e-3}
     obs, _ = CoinShareEnv().human_values(lambda o: np.full((len(o), 3), 1 / 3), 0.99)
@@ -75,7 +82,9 @@ def test_the_modes_that_share_an_expected_gradient_learn_alike_and_the_outcome_m
     leave, help_ = {}, {}
     for mode in ("gain", "hre", "positive_gain"):
         env = make_vec_env(CoinShareEnv, n_envs=4, seed=0)
-        model = RLHG.from_pretrained(pretrained, env, seed=0, human_advantage=mode, primitive_value_timesteps=10_000)
+        model = RLHG.from_pretrained(
+            pretrained, env, seed=0, human_advantage=mode, primitive_value_timesteps=10_000, **MEASURED_HUMAN_CRITICS
+        )
         model.learn(30_000)
         probs = policy_probs(model, obs)
         leave[mode], help_[mode] = probs[reachable, LEAVE].mean(), probs[~reachable, HELP].mean()
