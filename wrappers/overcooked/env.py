@@ -372,9 +372,11 @@ class OvercookedParallelEnv(ParallelEnv):
         joint = []
         for seat in self.possible_agents:
             a = actions[seat]
-            if not self._action_space.contains(int(a)) or int(a) != a:
+            index = int(a)
+            # Discrete.contains, without its cost (a tenth of a step once the observations are cheap)
+            if index != a or not 0 <= index < self._action_space.n:
                 raise ValueError(f"Action {a!r} of {seat} is not an Overcooked action: expected an integer in 0..5")
-            joint.append(Action.INDEX_TO_ACTION[int(a)])
+            joint.append(Action.INDEX_TO_ACTION[index])
         self.state_, info = self.mdp.get_state_transition(self.state_, joint)
         self.last_events = info["event_infos"]
         soups = sum(self.last_events["soup_delivery"])

@@ -33,7 +33,8 @@ class ClonePartner(PolicyPartner):
         super().__init__(policy, deterministic=deterministic, gate=gate)
         #: ``(weight, bias, activation)`` per hidden layer, or None when the lean path does not apply
         self.layers = _plain_mlp(self.policy) if not (self.recurrent or self.deterministic) else None
-        self._head = (self.policy.action_net.weight, self.policy.action_net.bias) if self.layers is not None else None
+        head = self.policy.action_net
+        self._head = (head.weight.detach(), head.bias.detach()) if self.layers is not None else None
 
     @property
     def lean(self) -> bool:
@@ -45,15 +46,14 @@ class ClonePartner(PolicyPartner):
         import torch as th
         import torch.nn.functional as F
 
-        flat = self._flat(obs)
-        with th.inference_mode():
-            x = th.from_numpy(flat).reshape(1, -1)
-            for weight, bias, activation in self.layers:
-                x = activation(F.linear(x, weight, bias))
-            logits = F.linear(x, *self._head)
-            # what torch's Categorical(logits=...) does before its softmax
-            logits = logits - logits.logsumexp(dim=-1, keepdim=True)
-            return F.softmax(logits, dim=-1)[0].numpy().astype(np.float64)
+        # the weights are detached (same storage): no autograd to record, so no grad-mode context to enter
+        x = th.from_numpy(self._flat(obs)).reshape(1, -1)
+        for weight, bias, activation in self.layers:
+            x = activation(F.linear(x, weight, bias))
+        logits = F.linear(x, *self._head)
+        # what torch's Categorical(logits=...) does before its softmax
+        logits = logits - logits.logsumexp(dim=-1, keepdim=True)
+        return F.softmax(logits, dim=-1)[0].numpy().astype(np.float64)
 
     def _flat(self, obs: Any) -> np.ndarray:
         flat = np.asarray(obs, dtype=np.float32).reshape(-1)
@@ -93,5 +93,5 @@ def _plain_mlp(policy: Any) -> list[tuple[Any, Any, Any]] | None:
     for linear, activation in zip(modules[::2], modules[1::2], strict=False):
         if type(linear) is not th.nn.Linear or type(activation) not in activations:
             return None
-        layers.append((linear.weight, linear.bias, activations[type(activation)]))
+        layers.append((linear.weight.detach(), linear.bias.detach(), activations[type(activation)]))
     return layers if 2 * len(layers) == len(modules) else None
