@@ -1,0 +1,202 @@
+"""
+Steps per second of Overcooked's pieces on each layout, in one run: the raw MDP, each featurizer alone, the env.
+
+    OMP_NUM_THREADS=1 .venv/bin/python scripts/bench_overcooked.py --json runs/bench_overcooked.json
+    .venv/bin/python scripts/bench_overcooked.py --layouts cramped_room random3 --rounds 5
+
+Per layout:
+
+- ``mdp``: ``get_state_transition`` with uniformly random joint actions (a fresh start every 400 steps);
+- ``featurize_*`` / ``lossless_*``: overcooked-ai's ``featurize_state`` / ``lossless_state_encoding``
+  against ours (:mod:`wrappers.overcooked.features`) alone, on the same states (those of the MDP's
+  random rollout), and their ratio;
+- ``env_*``: ``gym.make("rlhg/Overcooked-<layout>-v0")`` (one env, the BC partner, random AI actions):
+  ``env_before`` as the env was before ours (overcooked-ai's featurizer, the clone through
+  :class:`wrappers.PolicyPartner`), ``env_overcooked_ai`` (the package's featurizer, the clone through
+  :class:`~wrappers.overcooked.partner.ClonePartner`) and ``env_numpy`` (the default: both ours), and
+  ``env_speedup`` = ``env_numpy`` / ``env_before``.
+
+Every block is timed ``--rounds`` times in rotating order (the machine's load drifts) and the median kept;
+the load average (``os.getloadavg()``) before and after is printed and saved. One torch thread.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import statistics
+import time
+from collections.abc import Callable
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+LAYOUTS = ("cramped_room", "asymmetric_advantages", "coordination_ring", "random0", "random3")
+HORIZON = 400
+ENVS = {  # name -> (featurizer, partner kind)
+    "env_before": ("overcooked-ai", "policy"),
+    "env_overcooked_ai": ("overcooked-ai", "clone"),
+    "env_numpy": ("numpy", "clone"),
+}
+
+
+def _rate(n: int, run: Callable[[], None]) -> float:
+    start = time.perf_counter()
+    run()
+    return n / (time.perf_counter() - start)
+
+
+def _random_rollout(mdp: Any, n_steps: int, rng: np.random.Generator) -> tuple[list[Any], Callable[[], None]]:
+    """States of a random rollout, and a function that replays the same actions through the MDP (the timed part)."""
+    from wrappers.overcooked.env import Action
+
+    actions = [(Action.INDEX_TO_ACTION[a], Action.INDEX_TO_ACTION[b]) for a, b in rng.integers(6, size=(n_steps, 2))]
+    states: list[Any] = []
+
+    def run(keep: bool = False) -> None:
+        state = mdp.get_standard_start_state()
+        for t, joint in enumerate(actions):
+            if t % HORIZON == 0:
+                state = mdp.get_standard_start_state()
+            if keep:
+                states.append(state)
+            state, _ = mdp.get_state_transition(state, joint)
+
+    run(keep=True)
+    return states, run
+
+
+def _env_block(layout: str, featurizer: str, partner: str, n_steps: int, seed: int) -> Callable[[], None]:
+    """A function stepping a fresh ``rlhg/Overcooked-<layout>-v0`` ``n_steps`` times (built outside the timing)."""
+    import gymnasium as gym
+
+    import wrappers
+    from wrappers.overcooked import clone_path
+
+    kwargs: dict[str, Any] = {"featurizer": featurizer, "max_cycles": HORIZON}
+    if partner == "policy":  # the clone as the env played it before ClonePartner
+        kwargs["partner"] = wrappers.PolicyPartner.load(str(clone_path(layout, "bc")), deterministic=False)
+    env = gym.make(f"rlhg/Overcooked-{layout}-v0", **kwargs)
+    actions = np.random.default_rng(seed).integers(6, size=n_steps).tolist()
+
+    def run() -> None:
+        env.reset(seed=seed)
+        for a in actions:
+            _, _, terminated, truncated, _ = env.step(a)
+            if terminated or truncated:
+                env.reset()
+
+    return run
+
+
+def bench_layout(layout: str, args: argparse.Namespace) -> dict[str, float]:
+    """The median steps per second of every block on one layout (see the module docstring)."""
+    from wrappers.overcooked.env import WalkingDistances, make_mdp
+    from wrappers.overcooked.features import NumpyFeaturizer, PackageFeaturizer
+
+    mdp = make_mdp(layout)
+    distances = WalkingDistances(mdp)
+    rng = np.random.default_rng(args.seed)
+    states, mdp_run = _random_rollout(mdp, max(args.steps, args.states), rng)
+    states = states[: args.states]
+    theirs, ours = PackageFeaturizer(mdp, distances), NumpyFeaturizer(mdp, distances)
+
+    def over_states(fn: Callable[[Any], Any]) -> Callable[[], None]:
+        def run() -> None:
+            for state in states:
+                fn(state)
+
+        return run
+
+    blocks: dict[str, tuple[int, Callable[[], None]]] = {
+        "mdp": (max(args.steps, args.states), mdp_run),
+        "featurize_overcooked_ai": (len(states), over_states(theirs.featurize)),
+        "featurize_numpy": (len(states), over_states(ours.featurize)),
+        "lossless_overcooked_ai": (len(states), over_states(theirs.lossless)),
+        "lossless_numpy": (len(states), over_states(ours.lossless)),
+    }
+    for name, (featurizer, partner) in ENVS.items():
+        blocks[name] = (args.steps, _env_block(layout, featurizer, partner, args.steps, args.seed))
+    rates: dict[str, list[float]] = {name: [] for name in blocks}
+    names = list(blocks)
+    for r in range(args.rounds):
+        for name in names[r % len(names) :] + names[: r % len(names)]:
+            n, run = blocks[name]
+            rates[name].append(_rate(n, run))
+    row = {name: float(statistics.median(values)) for name, values in rates.items()}
+    row["featurize_ratio"] = row["featurize_numpy"] / row["featurize_overcooked_ai"]
+    row["lossless_ratio"] = row["lossless_numpy"] / row["lossless_overcooked_ai"]
+    row["env_speedup"] = row["env_numpy"] / row["env_before"]
+    return row
+
+
+COLUMNS = (  # (key, header, format)
+    ("mdp", "MDP", "{:,.0f}"),
+    ("featurize_overcooked_ai", "featurize o-ai", "{:,.0f}"),
+    ("featurize_numpy", "featurize ours", "{:,.0f}"),
+    ("featurize_ratio", "ratio", "{:.1f}x"),
+    ("lossless_overcooked_ai", "lossless o-ai", "{:,.0f}"),
+    ("lossless_numpy", "lossless ours", "{:,.0f}"),
+    ("lossless_ratio", "ratio", "{:.1f}x"),
+    ("env_before", "env before", "{:,.0f}"),
+    ("env_overcooked_ai", "env o-ai feat.", "{:,.0f}"),
+    ("env_numpy", "env (default)", "{:,.0f}"),
+    ("env_speedup", "env speed-up", "{:.1f}x"),
+)
+
+
+def table(rows: dict[str, dict[str, float]]) -> str:
+    """The rows as a Markdown table (steps or states per second)."""
+    lines = [
+        "| layout | " + " | ".join(header for _, header, _ in COLUMNS) + " |",
+        "|---" * (len(COLUMNS) + 1) + "|",
+    ]
+    for layout, row in rows.items():
+        lines.append(f"| `{layout}` | " + " | ".join(fmt.format(row[key]) for key, _, fmt in COLUMNS) + " |")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> dict[str, Any]:
+    """Run the benchmark, print the table and the load, write ``--json``; return what it writes."""
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--layouts", nargs="+", default=list(LAYOUTS), choices=LAYOUTS)
+    parser.add_argument("--steps", type=int, default=2000, help="MDP and env steps per timed block")
+    parser.add_argument("--states", type=int, default=2000, help="states per featurizer block")
+    parser.add_argument("--rounds", type=int, default=3, help="times each block is timed (the median is kept)")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--json", type=Path, default=None, help="also write the results to this file (atomically)")
+    args = parser.parse_args(argv)
+    import torch as th
+
+    th.set_num_threads(1)
+    load_before, start = os.getloadavg(), time.perf_counter()
+    rows = {}
+    for layout in args.layouts:
+        rows[layout] = bench_layout(layout, args)
+        print(f"{layout}: done ({time.perf_counter() - start:.0f} s)", flush=True)
+    load = os.getloadavg()
+    result = {
+        "created": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        "seconds": round(time.perf_counter() - start, 1),
+        "load_before": [round(x, 2) for x in load_before],
+        "load": [round(x, 2) for x in load],
+        "cpu_count": os.cpu_count(),
+        "python": platform.python_version(),
+        "settings": {k: getattr(args, k) for k in ("steps", "states", "rounds", "seed")},
+        "layouts": rows,
+    }
+    print("\nsteps (or states) per second, median of", args.rounds, "rounds:\n")
+    print(table(rows))
+    print(
+        f"\nload average (1, 5, 15 min) on {os.cpu_count()} cores: {', '.join(f'{x:.2f}' for x in load_before)} before, "
+        f"{', '.join(f'{x:.2f}' for x in load)} after; {result['seconds']:.0f} s"
+    )
+    if args.json is not None:
+        from sb3_rlhg.files import write_json_atomic
+
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        write_json_atomic(args.json, result)
+    return result
