@@ -254,6 +254,21 @@ def test_clone_partner_samples_what_policy_partner_samples():
     assert not ClonePartner.load(path, deterministic=True).lean
 
 
+def test_clone_partner_draws_as_numpy_chooses(monkeypatch):
+    from wrappers.overcooked import partner
+
+    assert partner.draw_is_numpys_choice()  # checked once per process against Generator.choice
+    probs = np.array([0.1, 0.0, 0.5, 0.2, 0.15, 0.05])
+    a, b = np.random.default_rng(4), np.random.default_rng(4)
+    assert [partner.draw(a, probs) for _ in range(50)] == [int(b.choice(6, p=probs)) for _ in range(50)]
+    # where it would not be, the partner asks numpy itself
+    monkeypatch.setattr(partner, "draw_is_numpys_choice", lambda: False)
+    monkeypatch.setattr(partner, "draw", lambda rng, p: pytest.fail("draw used"))
+    clone = ClonePartner.load(str(clone_path("random0", "bc")), deterministic=False)
+    clone.reset(seed=0)
+    assert 0 <= clone(np.zeros(96, dtype=np.float32), {}) < 6
+
+
 def test_unknown_featurizer_names_the_choices():
     with pytest.raises(ValueError, match=r"Unknown Overcooked featurizer 'fast'.*\['numpy', 'overcooked-ai'\]"):
         OvercookedParallelEnv("cramped_room", featurizer="fast")

@@ -12,6 +12,7 @@ or extractor, deterministic play) takes :class:`wrappers.PolicyPartner`'s own pa
 
 from __future__ import annotations
 
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -63,11 +64,32 @@ class ClonePartner(PolicyPartner):
         if self.layers is None:
             return super().__call__(obs, info)
         probs = self.probabilities(obs)
-        # PolicyPartner's own draw, from the same generator: the same action
-        return int(self.rng.choice(len(probs), p=probs / probs.sum()))
+        p = probs / probs.sum()
+        # PolicyPartner's own draw from the same generator (numpy's choice, without its argument checks)
+        return draw(self.rng, p) if draw_is_numpys_choice() else int(self.rng.choice(len(p), p=p))
 
     def __repr__(self) -> str:
         return f"ClonePartner({self.name}, lean={self.lean}, deterministic={self.deterministic}, gate={self.gate})"
+
+
+def draw(rng: np.random.Generator, p: np.ndarray) -> int:
+    """``rng.choice(len(p), p=p)`` as numpy computes it (a cumulative sum, one uniform draw), without checking ``p``."""
+    cdf = p.cumsum()
+    cdf /= cdf[-1]
+    return int(cdf.searchsorted(rng.random(), side="right"))
+
+
+@lru_cache(maxsize=1)
+def draw_is_numpys_choice() -> bool:
+    """Whether :func:`draw` gives ``Generator.choice``'s actions with this numpy (checked once per process)."""
+    rng = np.random.default_rng(0)
+    for _ in range(100):
+        p = rng.dirichlet(np.full(6, 0.3))
+        seed = int(rng.integers(2**32))
+        ours, numpys = np.random.default_rng(seed), np.random.default_rng(seed)
+        if [draw(ours, p) for _ in range(5)] != [int(numpys.choice(6, p=p)) for _ in range(5)]:
+            return False
+    return True
 
 
 def _plain_mlp(policy: Any) -> list[tuple[Any, Any, Any]] | None:
