@@ -250,8 +250,26 @@ def test_clone_partner_samples_what_policy_partner_samples():
         a, b = lean(obs["player_0"], {}), stock(obs["player_0"], {})
         assert a == b
         obs, *_ = env.step({"player_0": a, "player_1": int(env.state_.timestep % 6)})
+    assert 0 < len(lean._cache) < 200  # repeated observations were answered from the cache, with the same actions
     # argmax play and other networks take PolicyPartner's own path
-    assert not ClonePartner.load(path, deterministic=True).lean
+    argmax = ClonePartner.load(path, deterministic=True)
+    assert not argmax.lean
+    with pytest.raises(ValueError, match="PolicyPartner's own path"):
+        argmax.probabilities(obs["player_0"])
+
+
+def test_clone_partner_cache_is_bounded_and_shared_by_fresh_copies():
+    path = str(clone_path("cramped_room", "bc"))
+    small, none = ClonePartner(wrappers.PolicyPartner.load(path).policy, False, cache_size=2), ClonePartner.load(path, False)
+    none.cache_size = 0
+    for k in range(5):
+        obs = np.full(96, k, dtype=np.float32)
+        small(obs, {})
+        none(obs, {})
+    assert len(small._cache) == 2 and list(small._cache) == [np.full(96, k, np.float32).tobytes() for k in (3, 4)]
+    assert not none._cache
+    copy = small.fresh()
+    assert copy._cache is small._cache and copy.rng is not small.rng
 
 
 def test_clone_partner_draws_as_numpy_chooses(monkeypatch):
