@@ -18,7 +18,7 @@ package's ``__init__`` (it imports ``gym``); ``gym`` is never needed. The 96-dim
 site-packages, so :class:`WalkingDistances` answers the same queries from a breadth-first search
 (``tests/test_overcooked_env.py`` checks it against ``MotionPlanner`` distance for distance).
 Observations are computed by :mod:`wrappers.overcooked.features` (``featurizer="numpy"``: the package's
-arrays from tables precomputed per layout, about 10-30x faster) or by the package's own functions
+arrays from tables precomputed per layout: features 25-45x, masks 10-15x faster) or by the package's own functions
 (``featurizer="overcooked-ai"``).
 
 Actions (the package's ``Action.INDEX_TO_ACTION``): 0 north, 1 south, 2 east, 3 west, 4 stay, 5 interact.
@@ -259,10 +259,10 @@ class OvercookedParallelEnv(ParallelEnv):
     :param featurizer: what computes the observations: ``"numpy"`` (default,
         :class:`~wrappers.overcooked.features.NumpyFeaturizer`: the package's arrays, exactly, from tables
         precomputed for the layout) or ``"overcooked-ai"`` (the package's own ``featurize_state`` /
-        ``lossless_state_encoding``, the reference, ~10-30x slower). Both give the same observations (tested
-        on every state of the human trials and on random rollouts), so a clone or an agent plays the same
-        with either; ``"overcooked-ai"`` is there to check a new layout against
-        (:func:`~wrappers.overcooked.features.check_featurizer`). On a grid the tables cannot describe,
+        ``lossless_state_encoding``, the reference: 25-45x slower for the features, 10-15x for the masks).
+        Both give the same observations (tested on every state of the human trials and on random rollouts), so
+        a clone or an agent plays the same with either; ``"overcooked-ai"`` is there to check a new layout
+        against (:func:`~wrappers.overcooked.features.check_featurizer`). On a grid the tables cannot describe,
         ``"numpy"`` falls back to the package's functions with a warning naming the layout.
     :param render_mode: ``None``, ``"ansi"`` (``render`` returns the package's ``state_string``) or
         ``"human"`` (``render`` prints it)
