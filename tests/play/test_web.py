@@ -315,3 +315,21 @@ def test_a_recurrent_agent_plays_with_its_lstm_state_carried_through_the_game(tm
             start = np.zeros(1, dtype=bool)
         assert [s["ai_action"] for s in steps] == expected and len(expected) == 12
     assert stateless != [s["ai_action"] for s in store.game_steps([1, 2])]  # the state mattered
+
+
+def test_each_game_stores_its_own_key_presses(tmp_path):
+    client, store = make_client(tmp_path, rate=40.0)
+    with client:
+        token, _ = join(client, "presses")
+        with client.websocket_connect("/ws") as ws:  # both games on one connection: one key partner
+            ws.send_text(json.dumps({"type": "hello", "token": token}))
+            assert ws.receive_json()["state"]["page"] == "play"
+            for _ in range(2):
+                ws.send_text(json.dumps({"type": "start"}))
+                message = ws.receive_json()
+                while message["type"] != "state":
+                    if message["type"] == "frame" and message["t"] in (1, 2, 3):
+                        ws.send_text(json.dumps({"type": "key", "key": "up", "down": True}))
+                        ws.send_text(json.dumps({"type": "key", "key": "up", "down": False}))
+                    message = ws.receive_json()
+    assert [g["key_presses"] for g in store.table("games")] == [3, 3]

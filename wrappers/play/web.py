@@ -149,6 +149,7 @@ class StudyServer:
         batch: list[dict[str, Any]] = []
         writes: list[asyncio.Future] = []
         status = LEFT
+        presses_before = partner.n_key_presses
         code = self.agents[agent_index]["code"]
         header = {"code": code, "block": block, "round": round_, "max_steps": embedded.max_cycles, "rate": config.rate}
         loop = asyncio.get_running_loop()
@@ -156,6 +157,7 @@ class StudyServer:
             await ws.send_json({"type": "ready", **header, "countdown": config.countdown, "scene": scene(embedded)})
             await asyncio.sleep(config.countdown)
             partner.reset()
+            presses_before = partner.n_key_presses  # the partner lives for the connection: count this game's own
             started = loop.time()
             next_tick, last_flush = started, started
             ended = False
@@ -208,7 +210,7 @@ class StudyServer:
                 "human_return": float(human.sum()),
                 "human_returns": json.dumps([float(x) for x in human]),
                 "task_return": float(task),
-                "key_presses": partner.n_key_presses,
+                "key_presses": partner.n_key_presses - presses_before,
             }
             writes.append(loop.run_in_executor(self.db, self.store.add_steps, batch, summary))
             env.close()
