@@ -10,7 +10,8 @@ Per layout:
 - ``featurize_*`` / ``lossless_*``: overcooked-ai's ``featurize_state`` / ``lossless_state_encoding``
   against ours (:mod:`wrappers.overcooked.features`) alone, on the same states (those of the MDP's
   random rollout), and their ratio;
-- ``env_*``: ``gym.make("rlhg/Overcooked-<layout>-v0")`` (one env, the BC partner, random AI actions):
+- ``env_*``: ``gym.make("rlhg/Overcooked-<layout>-v0")`` (one env, the BC partner, random AI actions; a new
+  env, partner and seed every round, so the clone's cache starts empty each time):
   ``env_before`` as the env was before ours (overcooked-ai's featurizer, the clone through
   :class:`wrappers.PolicyPartner`), ``env_overcooked_ai`` (the package's featurizer, the clone through
   :class:`~wrappers.overcooked.partner.ClonePartner`) and ``env_numpy`` (the default: both ours), and
@@ -111,21 +112,26 @@ def bench_layout(layout: str, args: argparse.Namespace) -> dict[str, float]:
 
         return run
 
-    blocks: dict[str, tuple[int, Callable[[], None]]] = {
-        "mdp": (max(args.steps, args.states), mdp_run),
-        "featurize_overcooked_ai": (len(states), over_states(theirs.featurize)),
-        "featurize_numpy": (len(states), over_states(ours.featurize)),
-        "lossless_overcooked_ai": (len(states), over_states(theirs.lossless)),
-        "lossless_numpy": (len(states), over_states(ours.lossless)),
+    # each block: (steps or states, round -> the function to time); envs are built afresh every round with
+    # another seed, outside the timing, so no round replays what a clone's cache saw in the one before
+    blocks: dict[str, tuple[int, Callable[[int], Callable[[], None]]]] = {
+        "mdp": (max(args.steps, args.states), lambda r: mdp_run),
+        "featurize_overcooked_ai": (len(states), lambda r: over_states(theirs.featurize)),
+        "featurize_numpy": (len(states), lambda r: over_states(ours.featurize)),
+        "lossless_overcooked_ai": (len(states), lambda r: over_states(theirs.lossless)),
+        "lossless_numpy": (len(states), lambda r: over_states(ours.lossless)),
     }
     for name, (featurizer, partner) in ENVS.items():
-        blocks[name] = (args.steps, _env_block(layout, featurizer, partner, args.steps, args.seed))
+        blocks[name] = (
+            args.steps,
+            lambda r, f=featurizer, p=partner: _env_block(layout, f, p, args.steps, args.seed + 1000 * r),
+        )
     rates: dict[str, list[float]] = {name: [] for name in blocks}
     names = list(blocks)
     for r in range(args.rounds):
         for name in names[r % len(names) :] + names[: r % len(names)]:
-            n, run = blocks[name]
-            rates[name].append(_rate(n, run))
+            n, make = blocks[name]
+            rates[name].append(_rate(n, make(r)))
     row = {name: float(statistics.median(values)) for name, values in rates.items()}
     row["featurize_ratio"] = row["featurize_numpy"] / row["featurize_overcooked_ai"]
     row["lossless_ratio"] = row["lossless_numpy"] / row["lossless_overcooked_ai"]
