@@ -13,7 +13,7 @@ from starlette.websockets import WebSocketDisconnect
 
 from tests.play.conftest import KAZ_AGENT, OVERCOOKED_AGENT, TAG_AGENT
 from wrappers.demos.recording import load_demonstrations
-from wrappers.partners.keyboard import OVERCOOKED_INTERACT
+from wrappers.partners.keyboard import KEY_MAPS, OVERCOOKED_INTERACT
 from wrappers.partners.scripted import MPE_LEFT, MPE_NOOP, MPE_RIGHT, MPE_UP
 from wrappers.play import protocol, report
 from wrappers.play.session import QUESTIONS
@@ -166,7 +166,7 @@ def test_sessions_are_private_and_the_admin_routes_need_the_token(tmp_path):
         ("{not json", 1007),
         (json.dumps({"type": "key", "key": "up", "down": True, "extra": 1}), 1007),
         (json.dumps({"type": "key", "key": "up", "down": "yes"}), 1007),
-        (json.dumps({"type": "key", "key": "space", "down": True}), 1007),  # not one of Tag's keys
+        (json.dumps({"type": "key", "key": "f13", "down": True}), 1007),  # no game's key
         (json.dumps({"type": "hello", "token": "x" * 40}), 1008),
         ("x" * 600, 1009),
         (b"\x00\x01", 1003),
@@ -333,3 +333,24 @@ def test_each_game_stores_its_own_key_presses(tmp_path):
                         ws.send_text(json.dumps({"type": "key", "key": "up", "down": False}))
                     message = ws.receive_json()
     assert [g["key_presses"] for g in store.table("games")] == [3, 3]
+
+
+def test_a_key_of_another_game_is_ignored_and_the_game_completes(tmp_path):
+    client, store = make_client(tmp_path, rate=40.0)
+    with client:
+        token, state = join(client, "spacebar")
+        assert sorted(state["key_names"]) == sorted(KEY_MAPS["tag"][0])  # the page sends only these
+        with client.websocket_connect("/ws") as ws:
+            ws.send_text(json.dumps({"type": "hello", "token": token}))
+            assert ws.receive_json()["state"]["page"] == "play"
+            for game in range(2):
+                ws.send_text(json.dumps({"type": "start"}))
+                message = ws.receive_json()
+                while message["type"] != "state":
+                    if game == 0 and message["type"] == "frame" and message["t"] == 2:
+                        ws.send_text(json.dumps({"type": "key", "key": "space", "down": True}))  # KAZ's, not Tag's
+                        ws.send_text(json.dumps({"type": "key", "key": "space", "down": False}))
+                    message = ws.receive_json()
+                assert message["state"]["page"] == ("play", "questions")[game]
+    games = store.table("games")
+    assert [(g["status"], g["round"], g["steps"]) for g in games] == [("done", 0, 12), ("done", 1, 12)]

@@ -33,7 +33,7 @@ from fastapi.staticfiles import StaticFiles
 from pydantic import ValidationError
 
 from wrappers.demos.recording import seat_metadata
-from wrappers.partners.keyboard import KEY_HELP, KeyPartner, key_map_name
+from wrappers.partners.keyboard import KEY_HELP, KEY_MAPS, KeyPartner, key_map_name
 from wrappers.play import protocol, report
 from wrappers.play.match import load_agent, open_match
 from wrappers.play.scenes import scene
@@ -42,6 +42,9 @@ from wrappers.play.store import DONE, LEFT, Store, floats
 
 STATIC = Path(__file__).parent / "static"
 log = logging.getLogger("sb3_rlhg.play")
+
+#: every key some game uses: a page may send one its game does not use (it is ignored), anything else is garbage
+KNOWN_KEYS = frozenset(key for actions, _ in KEY_MAPS.values() for key in actions)
 
 #: websocket close codes (RFC 6455): unsupported data, bad payload, policy violation, too big
 CLOSE_BINARY, CLOSE_MALFORMED, CLOSE_POLICY, CLOSE_TOO_BIG = 1003, 1007, 1008, 1009
@@ -93,6 +96,7 @@ class StudyServer:
             raise ValueError("A study needs at least one agent zip")
         self.config, self.store = config, store
         self.keys = KEY_HELP[key_map_name(config.game)]
+        self.key_names = sorted(KEY_MAPS[key_map_name(config.game)][0])  # the page sends only these
         self.policies = [load_agent(path) for path in config.agents]
         labels = config.labels or [agent_kind(path) for path in config.agents]
         agents = [{"label": label, "sha256": sha256(path)} for label, path in zip(labels, config.agents, strict=True)]
@@ -124,6 +128,7 @@ class StudyServer:
         if page["page"] == "questions":
             out["questions"] = QUESTIONS
         out["keys"] = self.keys
+        out["key_names"] = self.key_names
         return out
 
     async def play(self, ws: WebSocket, participant: dict[str, Any], partner: KeyPartner) -> None:
@@ -338,7 +343,9 @@ def create_app(config: StudyConfig, store: Store) -> FastAPI:
                     return
                 if isinstance(message, protocol.Key):
                     if message.key not in partner.key_actions:
-                        await ws.close(CLOSE_MALFORMED, f"key {message.key!r} is not one of the game's keys")
+                        if message.key in KNOWN_KEYS:
+                            continue  # another game's key (e.g. space in Tag): nothing to do
+                        await ws.close(CLOSE_MALFORMED, f"key {message.key!r} is not a key of any game")
                         return
                     partner.press(message.key) if message.down else partner.release(message.key)
                 elif isinstance(message, protocol.Start) and (game is None or game.done()):

@@ -6,6 +6,7 @@ const KEY_NAMES = { ArrowUp: "up", ArrowDown: "down", ArrowLeft: "left", ArrowRi
   w: "w", a: "a", s: "s", d: "d", W: "w", A: "a", S: "s", D: "d" };
 let token = sessionStorage.getItem("rlhg-token");
 let socket = null, playing = false, state = null;
+let gameKeys = new Set();  // the keys this study's game uses (the server's key_names): only these are sent
 
 async function api(path, body) {
   const options = { method: body === undefined ? "GET" : "POST", headers: { "X-Session-Token": token || "" } };
@@ -22,6 +23,7 @@ function show(section) {
 
 function render(next) {
   state = next;
+  if (Array.isArray(next.key_names)) gameKeys = new Set(next.key_names);
   if (next.page === "consent") { $("consent-text").textContent = next.consent; show("consent"); }
   else if (next.page === "play") {
     $("play-info").textContent = `Agent ${next.code}: game ${next.round + 1} of ${next.n_games}` +
@@ -105,7 +107,7 @@ function connect() {
 
 function onKey(event, down) {
   const name = KEY_NAMES[event.key];
-  if (!name || !playing || !socket) return;
+  if (!name || !gameKeys.has(name) || !playing || !socket) return;
   event.preventDefault();
   if (down && event.repeat) return;
   socket.send(JSON.stringify({ type: "key", key: name, down }));
