@@ -114,3 +114,47 @@ def test_a_participant_plays_and_answers_in_a_real_browser(start_server, browser
     assert games == [("done", 150, 2)]
     assert len(actions) == 150 and actions.count(MPE_UP) >= 15 and actions.count(MPE_LEFT) >= 15
     assert answers == [(4, 5, 3, 4, "it chased the prey with me")]
+
+
+#: per radio button of the questionnaire: its box, and its number's box (the text node of its label)
+RADIO_BOXES = """
+return Array.from(document.querySelectorAll('#q-form input[type=radio]')).map((input) => {
+  const range = document.createRange();
+  const text = Array.from(input.parentElement.childNodes).find((n) => n.nodeType === 3 && n.textContent.trim());
+  range.selectNodeContents(text);
+  const circle = input.getBoundingClientRect(), number = range.getBoundingClientRect();
+  return {name: input.name, circle: [circle.left, circle.top, circle.right, circle.bottom],
+          number: [number.left, number.top, number.right, number.bottom], text: text.textContent.trim()};
+});
+"""
+
+
+def test_the_questionnaire_scales_sit_on_one_row_with_each_number_beside_its_circle(start_server, browser):
+    from selenium.webdriver.common.by import By
+
+    server = start_server(["--game", "tag", "--agent", f"rlhg={TAG_AGENT}", "--games-per-agent", "1", "--max-cycles", "5"])
+    server.join("layout-1")  # joined and consented; the page takes over the session below
+    browser.get(server.url + "/")
+    browser.find_element(By.ID, "pid").send_keys("layout-1")
+    browser.find_element(By.ID, "join-btn").click()
+    wait_for(lambda: browser.find_element(By.ID, "play").is_displayed(), what="the game page")
+    browser.find_element(By.ID, "start-btn").click()
+    wait_for(lambda: browser.find_element(By.ID, "questions").is_displayed(), what="the questions after the game")
+    for width in (1280, 390):
+        browser.set_window_size(width, 900)
+        wait_for(lambda w=width: browser.execute_script("return window.innerWidth") <= w, what=f"a {width} px window")
+        boxes = browser.execute_script(RADIO_BOXES)
+        assert len(boxes) == 20, boxes
+        for box in boxes:
+            circle, number = box["circle"], box["number"]
+            # the browser draws the circle at the centre of the input's box (a wide box puts it far from its number)
+            centre, middle = (circle[0] + circle[2]) / 2, (circle[1] + circle[3]) / 2
+            gap = max(number[0] - centre, centre - number[2], 0)
+            assert gap <= 40 and number[1] <= middle <= number[3], (width, box)
+        for name in {box["name"] for box in boxes}:
+            scale = [box for box in boxes if box["name"] == name]
+            assert [box["text"] for box in scale] == ["1", "2", "3", "4", "5"]
+            tops = [box["circle"][1] for box in scale]
+            assert max(tops) - min(tops) < 4, (width, name, tops)  # one row
+            lefts = [box["circle"][0] for box in scale]
+            assert lefts == sorted(lefts), (width, name, lefts)
