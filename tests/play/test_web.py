@@ -354,3 +354,21 @@ def test_a_key_of_another_game_is_ignored_and_the_game_completes(tmp_path):
                 assert message["state"]["page"] == ("play", "questions")[game]
     games = store.table("games")
     assert [(g["status"], g["round"], g["steps"]) for g in games] == [("done", 0, 12), ("done", 1, 12)]
+
+
+def test_the_latin_square_rows_go_to_participants_who_consent_in_the_order_they_consent(tmp_path):
+    client, store = make_client(tmp_path, agents=[TAG_AGENT] * 3, labels=["A", "B", "C"])
+    rows = protocol.balanced_latin_square(3)
+    with client:
+        tokens = [join(client, pid, consent=False)[0] for pid in ("drop-1", "drop-2", "stays")]
+        state = client.post("/api/consent", headers={"X-Session-Token": tokens[2]}).json()
+        assert state["page"] == "play"
+        orders = {p["pid"]: json.loads(p["agent_order"]) for p in store.table("participants")}
+        assert orders["stays"] == rows[0]  # the two who never consented used up no row
+        client.post("/api/consent", headers={"X-Session-Token": tokens[0]})
+        client.post("/api/consent", headers={"X-Session-Token": tokens[2]})  # again: keeps its row
+        orders = {p["pid"]: json.loads(p["agent_order"]) for p in store.table("participants")}
+        assert (orders["stays"], orders["drop-1"]) == (rows[0], rows[1])
+        summary = client.get("/api/admin/summary", headers=ADMIN).json()["participants"]
+        codes = [a["code"] for a in client.app.state.server.agents]
+        assert [p["order"] for p in summary] == [[codes[a] for a in rows[1]], [], [codes[a] for a in rows[0]]]

@@ -43,7 +43,7 @@ def balanced_latin_square(n: int) -> list[list[int]]:
 
 
 def agent_order(number: int, n_agents: int) -> list[int]:
-    """The order of agents for the participant who joined ``number``-th (0-based)."""
+    """The order of agents for the participant who consented ``number``-th (0-based)."""
     rows = balanced_latin_square(n_agents)
     return rows[number % len(rows)]
 

@@ -6,7 +6,7 @@ writer and a killed server loses only what was not yet committed), or any SQLAlc
 The server commits one transaction per batch of game steps and one per answer.
 
 Tables: ``study`` (the settings, checked on restart), ``participants`` (id, join number, consent,
-order of agents), ``tokens`` (a participant's session tokens), ``games`` (one per game played:
+order of agents, given at consent), ``tokens`` (a participant's session tokens), ``games`` (one per game played:
 agent, block, round, seed, status, returns, the seat's spaces for the demonstration export),
 ``steps`` (per step: both seats' observations and actions, the task reward, the seat's own
 reward, the human reward, end flags) and ``answers`` (per participant and agent: the four items
@@ -40,10 +40,11 @@ participants = sa.Table(
     "participants",
     metadata,
     sa.Column("pid", sa.String(64), primary_key=True),
-    sa.Column("number", sa.Integer, nullable=False, unique=True),  # join order: picks the Latin-square row
+    sa.Column("number", sa.Integer, nullable=False, unique=True),  # join order: seeds the games (protocol.game_seed)
     sa.Column("joined", sa.String(32), nullable=False),
     sa.Column("consented", sa.String(32)),
-    sa.Column("agent_order", sa.Text, nullable=False),  # JSON list of agent indices
+    # JSON list of agent indices: the Latin-square row of the consent order, [] before consent
+    sa.Column("agent_order", sa.Text, nullable=False),
 )
 tokens = sa.Table(
     "tokens",
@@ -178,10 +179,12 @@ class Store:
 
     # ------------------------------------------------------------------ participants
 
-    def join(self, pid: str, order_of: Any) -> tuple[dict[str, Any], str]:
+    def join(self, pid: str) -> tuple[dict[str, Any], str]:
         """Register ``pid`` (or find them again) and give a new session token.
 
-        :param order_of: join number -> agent order (the Latin-square row), for a new participant
+        A new participant has no order of agents yet (``[]``): :meth:`consent` gives it, so ids that join and
+        never consent use up no row of the Latin square.
+
         :return: the participant row and the token
         """
         token = secrets.token_urlsafe(24)
@@ -189,10 +192,7 @@ class Store:
             row = conn.execute(sa.select(participants).where(participants.c.pid == pid)).mappings().first()
             if row is None:
                 number = conn.execute(sa.select(sa.func.count()).select_from(participants)).scalar_one()
-                order = [int(a) for a in order_of(number)]
-                conn.execute(
-                    sa.insert(participants).values(pid=pid, number=number, joined=now(), agent_order=json.dumps(order))
-                )
+                conn.execute(sa.insert(participants).values(pid=pid, number=number, joined=now(), agent_order="[]"))
                 row = conn.execute(sa.select(participants).where(participants.c.pid == pid)).mappings().one()
             conn.execute(sa.insert(tokens).values(token=token, pid=pid, created=now()))
         return self._participant(dict(row)), token
@@ -219,12 +219,21 @@ class Store:
             row = conn.execute(sa.select(participants).where(participants.c.pid == pid)).mappings().one()
         return self._participant(dict(row))
 
-    def consent(self, pid: str) -> None:
+    def consent(self, pid: str, order_of: Any) -> None:
+        """Record ``pid``'s consent (once) and give their order of agents.
+
+        :param order_of: the number of participants who consented before -> agent order (the Latin-square row)
+        """
         with self.engine.begin() as conn:
+            consented = participants.c.consented.is_not(None)
+            if conn.execute(sa.select(consented).where(participants.c.pid == pid)).scalar_one():
+                return
+            before = conn.execute(sa.select(sa.func.count()).select_from(participants).where(consented)).scalar_one()
+            order = [int(a) for a in order_of(before)]
             conn.execute(
                 sa.update(participants)
                 .where(participants.c.pid == pid, participants.c.consented.is_(None))
-                .values(consented=now())
+                .values(consented=now(), agent_order=json.dumps(order))
             )
 
     def progress(self, pid: str) -> tuple[dict[int, int], set[int]]:

@@ -295,8 +295,7 @@ def create_app(config: StudyConfig, store: Store) -> FastAPI:
     async def join(body: protocol.Join) -> dict[str, Any]:
         if config.participants is not None and body.participant not in config.participants:
             raise HTTPException(403, f"participant id {body.participant!r} is not on this study's list")
-        n_agents = len(server.agents)
-        participant, token = await server.run_db(store.join, body.participant, lambda n: protocol.agent_order(n, n_agents))
+        participant, token = await server.run_db(store.join, body.participant)
         return {"token": token, "state": await server.state(participant)}
 
     @app.get("/api/state")
@@ -305,7 +304,8 @@ def create_app(config: StudyConfig, store: Store) -> FastAPI:
 
     @app.post("/api/consent")
     async def consent(participant: Participant) -> dict[str, Any]:
-        await server.run_db(store.consent, participant["pid"])
+        n_agents = len(server.agents)
+        await server.run_db(store.consent, participant["pid"], lambda n: protocol.agent_order(n, n_agents))
         return await server.state(await server.run_db(store.participant, participant["pid"]))
 
     @app.post("/api/answers")
