@@ -372,3 +372,19 @@ def test_the_latin_square_rows_go_to_participants_who_consent_in_the_order_they_
         summary = client.get("/api/admin/summary", headers=ADMIN).json()["participants"]
         codes = [a["code"] for a in client.app.state.server.agents]
         assert [p["order"] for p in summary] == [[codes[a] for a in rows[1]], [], [codes[a] for a in rows[0]]]
+
+
+def test_a_missing_agent_zip_names_the_committed_agents_and_play_web_defaults_to_the_games_own(tmp_path, monkeypatch):
+    from wrappers.play import server_cli
+    from wrappers.play.session import parse_agents
+
+    monkeypatch.chdir(TAG_AGENT.parents[2])  # the README's commands run from the checkout
+    with pytest.raises(SystemExit) as error:
+        parse_agents(["ppo=runs/missing-ppo.zip"], game="tag")
+    message = str(error.value)
+    assert "runs/missing-ppo.zip does not exist" in message
+    assert "zoo_configs/pretrained/rlhg-Tag-v0.zip" in message and "KAZ" not in message  # this game's, usable as given
+    started = {}
+    monkeypatch.setattr("wrappers.play.web.serve", lambda config, data, **_: started.update(config=config))
+    server_cli.main(["--game", "kaz", "--data", str(tmp_path / "s.sqlite")])
+    assert [p.resolve() for p in started["config"].agents] == [KAZ_AGENT]

@@ -1,6 +1,7 @@
 """``scripts/play_web.py``: start a browser study (see :mod:`wrappers.play.web`).
 
-python scripts/play_web.py --game tag --agent ppo=runs/ppo.zip --agent rlhg=runs/rlhg.zip --data study.sqlite
+python scripts/play_web.py --game tag --agent pi0=zoo_configs/pretrained/rlhg-Tag-v0.zip --data study.sqlite
+python scripts/play_web.py --game tag --agent ppo=logs/ppo/rlhg-Tag-v0_1/rlhg-Tag-v0.zip --agent rlhg=...  # your own
 python scripts/play_web.py --make-ids 30 > ids.txt      # unguessable participant ids to hand out
 python scripts/play_web.py ... --participants ids.txt   # only those ids may join
 """
@@ -18,7 +19,12 @@ from wrappers.play.match import PLAY_RATES
 def make_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--game", choices=sorted(PLAY_RATES), default="tag", help="the game participants play")
-    parser.add_argument("--agent", action="append", default=[], help="[LABEL=]PATH of an agent zip; repeat for several")
+    parser.add_argument(
+        "--agent",
+        action="append",
+        default=[],
+        help="[LABEL=]PATH of an agent zip; repeat for several (default: the game's agent in zoo_configs/pretrained/)",
+    )
     parser.add_argument("--games-per-agent", type=int, default=3, help="games each participant plays with each agent")
     parser.add_argument("--rate", type=float, default=None, help="steps per second (default: 15, Overcooked 5)")
     parser.add_argument("--max-cycles", type=int, default=None, help="game length in steps (default: the game's)")
@@ -41,10 +47,14 @@ def main(argv: list[str] | None = None) -> None:
             print(f"P-{secrets.token_hex(4)}")
         return
     from wrappers.play.protocol import PARTICIPANT_ID
-    from wrappers.play.session import parse_agents
+    from wrappers.play.session import committed_agents, parse_agents, shown
     from wrappers.play.web import StudyConfig, serve
 
-    agents = parse_agents(args.agent)
+    specs = args.agent
+    if not specs and committed_agents(args.game):
+        specs = [str(path) for path in committed_agents(args.game)]
+        print(f"no --agent given: playing the committed agent {', '.join(shown(Path(p)) for p in specs)}")
+    agents = parse_agents(specs, game=args.game)
     allowed = None
     if args.participants is not None:
         allowed = {line.strip() for line in args.participants.read_text().splitlines() if line.strip()}

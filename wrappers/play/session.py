@@ -60,11 +60,42 @@ def blind_code() -> str:
 
 _GAMES = ("kaz", "tag")
 
+#: the agents committed with the code (one per game, ``zoo_configs/pretrained/rlhg-<Env>-v0.zip``): a fresh clone has these
+PRETRAINED = Path(__file__).resolve().parents[2] / "zoo_configs" / "pretrained"
 
-def parse_agents(specs: list[str]) -> list[tuple[str, Path]]:
-    """``[LABEL=]PATH`` specs -> (label, path); the label defaults to the zip's kind (PPO/HRE/RLHG)."""
+
+def committed_agents(game: str | None = None) -> list[Path]:
+    """The committed agent zips of ``game`` (``kaz``, ``tag``, ``overcooked-<layout>``; None: every game's)."""
+    if game is None:
+        return sorted(PRETRAINED.glob("rlhg-*.zip"))
+    name, _, layout = game.partition("-")
+    env = {"kaz": "KAZ", "tag": "Tag", "overcooked": f"Overcooked-{layout}"}.get(name, name)
+    return [path for path in [PRETRAINED / f"rlhg-{env}-v0.zip"] if path.is_file()]
+
+
+def shown(path: Path) -> str:
+    """``path`` as a command run from here can use it (relative under the working directory, else absolute)."""
+    try:
+        return str(path.resolve().relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(path)
+
+
+def parse_agents(specs: list[str], game: str | None = None) -> list[tuple[str, Path]]:
+    """``[LABEL=]PATH`` specs -> (label, path); the label defaults to the zip's kind (PPO/HRE/RLHG).
+
+    A missing zip is an error that lists the committed agents (of ``game``, if given), which a fresh clone has.
+    """
+    committed, hint = committed_agents(game), ""
+    if committed:
+        hint = "; the agents committed with the code: " + ", ".join(shown(path) for path in committed)
+    elif committed_agents():
+        others = ", ".join(shown(path) for path in committed_agents())
+        hint = f"; no agent is committed for {game} (the committed ones, for other games: {others})"
+    if hint:
+        hint += " (train others as in README.md's 'Zoo configs and the CLI')"
     if not specs:
-        raise SystemExit("error: give at least one agent zip with --agent [LABEL=]PATH")
+        raise SystemExit(f"error: give at least one agent zip with --agent [LABEL=]PATH{hint}")
     agents = []
     for spec in specs:
         label, sep, path = spec.partition("=")
@@ -72,7 +103,7 @@ def parse_agents(specs: list[str]) -> list[tuple[str, Path]]:
             label, path = "", spec
         path_ = Path(path)
         if not path_.is_file():
-            raise SystemExit(f"error: agent zip {path_} does not exist")
+            raise SystemExit(f"error: agent zip {path_} does not exist{hint}")
         agents.append((label or agent_kind(path_), path_))
     return agents
 
@@ -168,7 +199,7 @@ def play(args: argparse.Namespace) -> Path:
     import torch as th
 
     th.set_num_threads(1)
-    agents = parse_agents(args.agent)
+    agents = parse_agents(args.agent, game=args.game)
     answers = None if args.answers is None else parse_answers(args.answers)
     script = {} if args.key_script is None else load_key_script(args.key_script)
 
