@@ -129,12 +129,20 @@ return Array.from(document.querySelectorAll('#q-form input[type=radio]')).map((i
 """
 
 
-def test_the_questionnaire_scales_sit_on_one_row_with_each_number_beside_its_circle(start_server, browser):
+def test_the_page_words_refusals_plainly_and_lays_the_questionnaire_scales_out_on_one_row(start_server, browser):
     from selenium.webdriver.common.by import By
 
     server = start_server(["--game", "tag", "--agent", f"rlhg={TAG_AGENT}", "--games-per-agent", "1", "--max-cycles", "5"])
     server.join("layout-1")  # joined and consented; the page takes over the session below
     browser.get(server.url + "/")
+    error = lambda: browser.find_element(By.ID, "join-error").text  # noqa: E731
+    browser.find_element(By.ID, "join-btn").click()  # no id: a plain message, not the server's error list
+    assert wait_for(error, what="the empty id's message") == "Please enter the participant id you were given."
+    browser.find_element(By.ID, "pid").send_keys("not an id!")
+    browser.find_element(By.ID, "join-btn").click()
+    wait_for(lambda: "letters, digits" in error(), what="the invalid id's message")
+    assert error().startswith("Please enter the participant id") and "{" not in error() and "pattern" not in error()
+    browser.find_element(By.ID, "pid").clear()
     browser.find_element(By.ID, "pid").send_keys("layout-1")
     browser.find_element(By.ID, "join-btn").click()
     wait_for(lambda: browser.find_element(By.ID, "play").is_displayed(), what="the game page")

@@ -388,3 +388,17 @@ def test_a_missing_agent_zip_names_the_committed_agents_and_play_web_defaults_to
     monkeypatch.setattr("wrappers.play.web.serve", lambda config, data, **_: started.update(config=config))
     server_cli.main(["--game", "kaz", "--data", str(tmp_path / "s.sqlite")])
     assert [p.resolve() for p in started["config"].agents] == [KAZ_AGENT]
+
+
+def test_an_empty_or_invalid_id_and_a_bad_answer_are_refused_in_plain_words(tmp_path):
+    client, _ = make_client(tmp_path, games_per_agent=1)
+    with client:
+        for pid in ("", "   ", "not allowed", "x" * 65, "é"):
+            refused = client.post("/api/join", json={"participant": pid})
+            detail = refused.json()["detail"]
+            assert refused.status_code == 422 and isinstance(detail, str) and "participant id" in detail, detail
+            assert "{" not in detail and "pattern" not in detail, detail
+        token, _ = join(client, "plain")
+        play_game(client, token)
+        bad = client.post("/api/answers", headers={"X-Session-Token": token}, json={**ANSWERS, "helped": 6})
+        assert bad.status_code == 422 and isinstance(bad.json()["detail"], str) and "helped" in bad.json()["detail"]

@@ -18,6 +18,7 @@ from wrappers.play.session import blind_code
 
 #: participant ids: what a researcher hands out (``scripts/play_web.py --make-ids N`` prints unguessable ones)
 PARTICIPANT_ID = re.compile(r"^[A-Za-z0-9_.-]{1,64}$")
+PARTICIPANT_ID_RULE = "a participant id is 1 to 64 letters, digits, '_', '.' or '-'"
 #: the largest websocket message a page sends (a key event is about 40 bytes)
 MAX_MESSAGE_BYTES = 512
 

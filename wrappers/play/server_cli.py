@@ -46,7 +46,7 @@ def main(argv: list[str] | None = None) -> None:
         for _ in range(args.make_ids):
             print(f"P-{secrets.token_hex(4)}")
         return
-    from wrappers.play.protocol import PARTICIPANT_ID
+    from wrappers.play.protocol import PARTICIPANT_ID, PARTICIPANT_ID_RULE
     from wrappers.play.session import committed_agents, parse_agents, shown
     from wrappers.play.web import StudyConfig, serve
 
@@ -60,7 +60,7 @@ def main(argv: list[str] | None = None) -> None:
         allowed = {line.strip() for line in args.participants.read_text().splitlines() if line.strip()}
         bad = sorted(pid for pid in allowed if not PARTICIPANT_ID.match(pid))
         if bad:
-            raise SystemExit(f"error: --participants: ids {bad[:5]} are not 1-64 letters, digits, '_', '.' or '-'")
+            raise SystemExit(f"error: --participants: ids {bad[:5]} are refused: {PARTICIPANT_ID_RULE}")
     config = StudyConfig(
         game=args.game,
         agents=[path for _, path in agents],

@@ -28,6 +28,7 @@ from typing import Annotated, Any
 import anyio
 import numpy as np
 from fastapi import Depends, FastAPI, Header, HTTPException, Request, WebSocket, WebSocketDisconnect
+from fastapi.exceptions import RequestValidationError
 from fastapi.responses import FileResponse, JSONResponse, Response
 from fastapi.staticfiles import StaticFiles
 from pydantic import ValidationError
@@ -282,6 +283,16 @@ def create_app(config: StudyConfig, store: Store) -> FastAPI:
     app = FastAPI(title="sb3-rlhg play", docs_url=None, redoc_url=None, openapi_url=None, lifespan=lifespan)
     app.state.server = server
     app.mount("/static", StaticFiles(directory=STATIC), name="static")
+
+    @app.exception_handler(RequestValidationError)
+    async def plain_validation_error(request: Request, error: RequestValidationError) -> JSONResponse:
+        """A refused request body in plain words (the page shows ``detail`` as it is), not pydantic's error list."""
+        if request.url.path == "/api/join":
+            detail = f"Please enter the participant id you were given ({protocol.PARTICIPANT_ID_RULE})."
+        else:
+            fields = [(".".join(str(p) for p in e["loc"][1:]) or "the request", e["msg"]) for e in error.errors()]
+            detail = "; ".join(f"{where}: {msg}" for where, msg in fields)
+        return JSONResponse({"detail": detail}, status_code=422)
 
     @app.get("/")
     async def index() -> FileResponse:

@@ -12,8 +12,10 @@ async function api(path, body) {
   const options = { method: body === undefined ? "GET" : "POST", headers: { "X-Session-Token": token || "" } };
   if (body !== undefined) { options.headers["Content-Type"] = "application/json"; options.body = JSON.stringify(body); }
   const response = await fetch(path, options);
-  const data = await response.json();
-  if (!response.ok) throw new Error(typeof data.detail === "string" ? data.detail : JSON.stringify(data.detail));
+  const data = await response.json().catch(() => ({}));
+  if (!response.ok) {
+    throw new Error(typeof data.detail === "string" ? data.detail : `The server refused the request (${response.status}).`);
+  }
   return data;
 }
 
@@ -118,7 +120,10 @@ document.addEventListener("keyup", (e) => onKey(e, false));
 $("join-btn").onclick = async () => {
   try {
     token = null;
-    const joined = await api("/api/join", { participant: $("pid").value.trim() });
+    $("join-error").textContent = "";
+    const participant = $("pid").value.trim();
+    if (!participant) { $("join-error").textContent = "Please enter the participant id you were given."; return; }
+    const joined = await api("/api/join", { participant });
     token = joined.token; sessionStorage.setItem("rlhg-token", token);
     render(joined.state);
   } catch (error) { $("join-error").textContent = error.message; }
