@@ -398,3 +398,13 @@ def test_bench_smoke(tmp_path):
     row = saved["layouts"]["cramped_room"]
     assert {"mdp", "featurize_overcooked_ai", "featurize_numpy", "featurize_ratio", "env_numpy"} <= set(row)
     assert row["featurize_ratio"] > 1 and len(saved["load"]) == 3
+
+
+@pytest.mark.trains
+def test_bench_training_smoke(capsys):
+    from wrappers.overcooked.bench import main
+
+    result = main(["--train", "--layouts", "cramped_room", "--rounds", "1"])
+    row = result["layouts"]["cramped_room"]
+    assert set(row) == {"train_before", "train_default", "train_speedup"} and row["train_speedup"] > 0
+    assert "| `cramped_room` |" in capsys.readouterr().out

@@ -154,6 +154,15 @@ COLUMNS = (  # (key, header, format)
 )
 
 
+def training_table(rows: dict[str, dict[str, float]]) -> str:
+    """``--train``'s rows as a Markdown table."""
+    lines = ["| layout | PPO steps/s before | PPO steps/s now | ratio (median per round) |", "|---|---|---|---|"]
+    for layout, row in rows.items():
+        rates = f"{row['train_before']:,.0f} | {row['train_default']:,.0f}"
+        lines.append(f"| `{layout}` | {rates} | {row['train_speedup']:.2f}x |")
+    return "\n".join(lines)
+
+
 def table(rows: dict[str, dict[str, float]]) -> str:
     """The rows as a Markdown table (steps or states per second)."""
     lines = [
@@ -174,6 +183,9 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     parser.add_argument("--rounds", type=int, default=3, help="times each block is timed (the median is kept)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--json", type=Path, default=None, help="also write the results to this file (atomically)")
+    parser.add_argument(
+        "--train", action="store_true", help="PPO's training steps/s instead, before against now (bench_training)"
+    )
     args = parser.parse_args(argv)
     import torch as th
 
@@ -181,7 +193,12 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     load_before, start = os.getloadavg(), time.perf_counter()
     rows = {}
     for layout in args.layouts:
-        rows[layout] = bench_layout(layout, args)
+        if args.train:
+            from wrappers.overcooked.bench_training import training_rates
+
+            rows[layout] = training_rates(layout, args.rounds, args.seed)
+        else:
+            rows[layout] = bench_layout(layout, args)
         print(f"{layout}: done ({time.perf_counter() - start:.0f} s)", flush=True)
     load = os.getloadavg()
     result = {
@@ -191,11 +208,11 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         "load": [round(x, 2) for x in load],
         "cpu_count": os.cpu_count(),
         "python": platform.python_version(),
-        "settings": {k: getattr(args, k) for k in ("steps", "states", "rounds", "seed")},
+        "settings": {k: getattr(args, k) for k in ("steps", "states", "rounds", "seed", "train")},
         "layouts": rows,
     }
     print("\nsteps (or states) per second, median of", args.rounds, "rounds:\n")
-    print(table(rows))
+    print(training_table(rows) if args.train else table(rows))
     print(
         f"\nload average (1, 5, 15 min) on {os.cpu_count()} cores: {', '.join(f'{x:.2f}' for x in load_before)} before, "
         f"{', '.join(f'{x:.2f}' for x in load)} after; {result['seconds']:.0f} s"
