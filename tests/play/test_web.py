@@ -402,3 +402,29 @@ def test_an_empty_or_invalid_id_and_a_bad_answer_are_refused_in_plain_words(tmp_
         play_game(client, token)
         bad = client.post("/api/answers", headers={"X-Session-Token": token}, json={**ANSWERS, "helped": 6})
         assert bad.status_code == 422 and isinstance(bad.json()["detail"], str) and "helped" in bad.json()["detail"]
+
+
+def test_free_text_that_a_spreadsheet_would_run_goes_into_the_csv_escaped(tmp_path):
+    import csv
+    import io
+
+    client, store = make_client(tmp_path, games_per_agent=1, labels=["=A", "B"])
+    comments = {"f-1": '=HYPERLINK("http://x")', "f-2": "+1", "f-3": "-2+3", "f-4": "@SUM(A1)", "f-5": "fine = good"}
+    with client:
+        for pid, comment in comments.items():
+            token, _ = join(client, pid)
+            play_game(client, token)
+            client.post("/api/answers", headers={"X-Session-Token": token}, json={**ANSWERS, "comment": comment})
+        served = client.get("/api/admin/games.csv", headers=ADMIN).text
+    report.export(store, csv_path=tmp_path / "games.csv")
+    for text in (served, (tmp_path / "games.csv").read_text()):
+        rows = list(csv.DictReader(io.StringIO(text)))
+        assert {r["participant"]: r["comment"] for r in rows} == {
+            "f-1": '\'=HYPERLINK("http://x")',
+            "f-2": "'+1",
+            "f-3": "'-2+3",
+            "f-4": "'@SUM(A1)",
+            "f-5": "fine = good",
+        }
+        assert {r["label"] for r in rows} <= {"'=A", "B"} and all(not r["human_return"].startswith("'") for r in rows)
+    assert store.table("answers")[0]["comment"] == comments["f-1"]  # the database keeps what was written

@@ -77,8 +77,23 @@ def admin_summary(store: Store, agents: list[dict[str, Any]]) -> dict[str, Any]:
     return {"participants": per_participant, "agents": rows, "rows": store.counts()}
 
 
+#: a cell starting with one of these is a formula to a spreadsheet (OWASP, "CSV Injection")
+FORMULA_STARTS = ("=", "+", "-", "@", "\t", "\r")
+
+
+def csv_cell(value: Any) -> Any:
+    """A text cell a spreadsheet would run as a formula, prefixed with ``'`` (OWASP's advice); numbers stay numbers."""
+    if isinstance(value, str) and value.startswith(FORMULA_STARTS):
+        return "'" + value
+    return value
+
+
 def games_csv(store: Store, agents: list[dict[str, Any]]) -> str:
-    """One row per game: participant, agent (code and label), block, round, seed, status, returns, and the answers."""
+    """One row per game: participant, agent (code and label), block, round, seed, status, returns, and the answers.
+
+    Text that a spreadsheet would run as a formula (a free-text answer starting with ``=``, ``+``, ``-``, ``@``) is
+    written with a leading ``'`` (:func:`csv_cell`); the database keeps it as it was written.
+    """
     answers = {(a["pid"], a["agent"]): a for a in store.table("answers")}
     out = io.StringIO()
     fields = ["game_id", "participant", "agent", "label", "block", "round", "seed", "status", "started", "ended", "steps"]
@@ -87,18 +102,17 @@ def games_csv(store: Store, agents: list[dict[str, Any]]) -> str:
     writer.writeheader()
     for game in sorted(store.table("games"), key=lambda g: g["id"]):
         answer = answers.get((game["pid"], game["agent"]), {})
-        writer.writerow(
-            {
-                "game_id": game["id"],
-                "participant": game["pid"],
-                "agent": agents[game["agent"]]["code"],
-                "label": agents[game["agent"]]["label"],
-                **{k: game[k] for k in ("block", "round", "seed", "status", "started", "ended", "steps")},
-                **{k: game[k] for k in ("human_return", "task_return", "key_presses")},
-                **{item: answer.get(item, "") for item in ITEMS},
-                "comment": answer.get("comment", ""),
-            }
-        )
+        row = {
+            "game_id": game["id"],
+            "participant": game["pid"],
+            "agent": agents[game["agent"]]["code"],
+            "label": agents[game["agent"]]["label"],
+            **{k: game[k] for k in ("block", "round", "seed", "status", "started", "ended", "steps")},
+            **{k: game[k] for k in ("human_return", "task_return", "key_presses")},
+            **{item: answer.get(item, "") for item in ITEMS},
+            "comment": answer.get("comment", ""),
+        }
+        writer.writerow({key: csv_cell(value) for key, value in row.items()})
     return out.getvalue()
 
 
