@@ -428,3 +428,14 @@ def test_free_text_that_a_spreadsheet_would_run_goes_into_the_csv_escaped(tmp_pa
         }
         assert {r["label"] for r in rows} <= {"'=A", "B"} and all(not r["human_return"].startswith("'") for r in rows)
     assert store.table("answers")[0]["comment"] == comments["f-1"]  # the database keeps what was written
+
+
+def test_a_connection_that_sends_no_hello_is_closed_after_the_timeout(tmp_path):
+    client, _ = make_client(tmp_path, hello_timeout=0.3)
+    with client:
+        with client.websocket_connect("/ws") as ws:  # opened, then silent (a stuck page, or a client holding sockets)
+            with pytest.raises(WebSocketDisconnect) as closed:
+                ws.receive_json()
+            assert closed.value.code == 1008 and "hello" in closed.value.reason
+        token, _ = join(client, "after-silence")
+        assert len(play_game(client, token)) > 3  # a page that says hello in time plays

@@ -9,7 +9,7 @@ each game's steps in a transaction every ``flush_seconds``, each answer in its o
 
 Routes: ``/`` the participant's page; ``POST /api/join``, ``GET /api/state``, ``POST /api/consent``,
 ``POST /api/answers`` (the participant's own session, header ``X-Session-Token``); ``/ws`` the game
-(first message ``hello`` with the token); ``/admin`` the admin page and ``/api/admin/*`` its data
+(first message ``hello`` with the token, within ``hello_timeout`` s); ``/admin`` the admin page and ``/api/admin/*`` its data
 (header ``Authorization: Bearer <admin token>``).
 """
 
@@ -65,6 +65,7 @@ class StudyConfig:
     :param consent: the consent text shown before the first game
     :param countdown: seconds between showing a game and its first step
     :param flush_seconds: the longest a step waits to be committed to the database
+    :param hello_timeout: seconds a new websocket has to send its ``hello`` before it is closed
     :param labels: a label per agent (default: PPO / HRE / RLHG read from the zip)
     """
 
@@ -83,6 +84,7 @@ class StudyConfig:
     countdown: float = 3.0
     flush_seconds: float = 0.5
     labels: list[str] | None = None
+    hello_timeout: float = 10.0
 
 
 class StudyServer:
@@ -336,7 +338,11 @@ def create_app(config: StudyConfig, store: Store) -> FastAPI:
         game: asyncio.Task | None = None
         partner = KeyPartner(config.game)
         try:
-            hello = await receive(ws)
+            try:
+                hello = await asyncio.wait_for(receive(ws), config.hello_timeout)
+            except TimeoutError:  # a silent socket holds no game: do not keep it open
+                await ws.close(CLOSE_POLICY, f"no hello within {config.hello_timeout:g} s")
+                return
             if hello is None:
                 return
             participant = await server.run_db(store.participant_of, hello.token) if isinstance(hello, protocol.Hello) else None
