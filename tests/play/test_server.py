@@ -81,3 +81,22 @@ def test_a_killed_server_loses_at_most_the_last_second_and_restarts_cleanly(star
         ws.send(json.dumps({"type": "start"}))
         assert json.loads(ws.recv())["type"] == "ready"
         assert json.loads(ws.recv())["type"] == "frame"
+
+
+def test_a_stopped_server_marks_the_game_being_played_interrupted_with_its_steps(start_server, tmp_path):
+    args = ["--game", "tag", "--agent", f"a={TAG_AGENT}", "--max-cycles", "600", "--countdown", "0", "--games-per-agent", "1"]
+    server = start_server(args)
+    token = server.join("stop-1")
+    with ws_client.connect(server.ws_url()) as ws:
+        ws.send(json.dumps({"type": "hello", "token": token}))
+        assert json.loads(ws.recv())["state"]["page"] == "play"
+        ws.send(json.dumps({"type": "start"}))
+        frames = 0
+        while frames < 20:
+            message = json.loads(ws.recv())
+            frames = message.get("t", frames)
+        server.process.terminate()  # SIGTERM: a graceful stop (Ctrl-C is the same)
+        server.process.wait(20)  # uvicorn stops gracefully, then re-raises the signal: the exit code is -15
+    with sqlite3.connect(tmp_path / "study.sqlite") as db:
+        ((status, steps, recorded),) = db.execute("SELECT status, steps, (SELECT COUNT(*) FROM steps) FROM games").fetchall()
+    assert status == "interrupted" and steps == recorded >= 20, (status, steps, recorded)

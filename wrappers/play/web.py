@@ -39,7 +39,7 @@ from wrappers.play import protocol, report
 from wrappers.play.match import load_agent, open_match
 from wrappers.play.scenes import scene
 from wrappers.play.session import QUESTIONS, agent_kind, sha256
-from wrappers.play.store import DONE, LEFT, Store, floats
+from wrappers.play.store import DONE, INTERRUPTED, LEFT, Store, floats
 
 STATIC = Path(__file__).parent / "static"
 log = logging.getLogger("sb3_rlhg.play")
@@ -47,8 +47,8 @@ log = logging.getLogger("sb3_rlhg.play")
 #: every key some game uses: a page may send one its game does not use (it is ignored), anything else is garbage
 KNOWN_KEYS = frozenset(key for actions, _ in KEY_MAPS.values() for key in actions)
 
-#: websocket close codes (RFC 6455): unsupported data, bad payload, policy violation, too big
-CLOSE_BINARY, CLOSE_MALFORMED, CLOSE_POLICY, CLOSE_TOO_BIG = 1003, 1007, 1008, 1009
+#: websocket close codes (RFC 6455): unsupported data, bad payload, policy violation, too big; the server restarts
+CLOSE_BINARY, CLOSE_MALFORMED, CLOSE_POLICY, CLOSE_TOO_BIG, CLOSE_RESTART = 1003, 1007, 1008, 1009, 1012
 
 
 @dataclass
@@ -114,6 +114,8 @@ class StudyServer:
         # one writer thread: the database sees the batches in order and the event loop never waits on it
         self.db = ThreadPoolExecutor(max_workers=1, thread_name_prefix="study-db")
         self.playing: dict[str, asyncio.Task] = {}
+        #: the server is stopping (a signal, or uvicorn closing the websockets with 1012): games end 'interrupted'
+        self.stopping = False
 
     async def run_db(self, fn: Any, *args: Any) -> Any:
         return await asyncio.get_running_loop().run_in_executor(self.db, fn, *args)
@@ -211,6 +213,8 @@ class StudyServer:
                     next_tick = loop.time()  # fell behind: go on at the rate, do not burst to catch up
             status = DONE
         finally:
+            if status == LEFT and self.stopping:
+                status = INTERRUPTED  # the server stopped, not the page: played again, as after a crash
             summary = {
                 "game_id": game_id,
                 "status": status,
@@ -377,8 +381,9 @@ def create_app(config: StudyConfig, store: Store) -> FastAPI:
                 elif isinstance(message, protocol.Hello):
                     await ws.close(CLOSE_POLICY, "hello is only the first message")
                     return
-        except WebSocketDisconnect:
-            pass
+        except WebSocketDisconnect as closed:
+            if closed.code == CLOSE_RESTART:  # uvicorn closes every websocket with 1012 when it stops
+                server.stopping = True
         finally:
             if game is not None and not game.done():
                 game.cancel()
@@ -420,4 +425,11 @@ def serve(config: StudyConfig, data: str, host: str = "127.0.0.1", port: int = 8
         print(f"  {server.recovered} game(s) interrupted by the last stop are marked 'interrupted' and will be played again")
     print(f"  participants: http://{host}:{port}/")
     print(f"  admin:        http://{host}:{port}/admin   token {config.admin_token}")
-    uvicorn.run(app, host=host, port=port, log_level="warning", ws_max_size=protocol.MAX_MESSAGE_BYTES * 4)
+
+    class Server(uvicorn.Server):
+        def handle_exit(self, sig: int, frame: Any) -> None:
+            server.stopping = True  # before uvicorn closes the websockets: their games end 'interrupted', not 'left'
+            super().handle_exit(sig, frame)
+
+    settings = uvicorn.Config(app, host=host, port=port, log_level="warning", ws_max_size=protocol.MAX_MESSAGE_BYTES * 4)
+    Server(settings).run()
