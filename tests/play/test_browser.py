@@ -3,6 +3,7 @@ driven by Selenium joins, consents, plays a game with the keyboard, answers the 
 
 from __future__ import annotations
 
+import re
 import shutil
 import sqlite3
 import time
@@ -129,10 +130,12 @@ return Array.from(document.querySelectorAll('#q-form input[type=radio]')).map((i
 """
 
 
-def test_the_page_words_refusals_plainly_and_lays_the_questionnaire_scales_out_on_one_row(start_server, browser):
+def test_the_page_words_refusals_plainly_counts_down_shows_the_steps_and_lays_the_scales_out_on_one_row(start_server, browser):
     from selenium.webdriver.common.by import By
 
-    server = start_server(["--game", "tag", "--agent", f"rlhg={TAG_AGENT}", "--games-per-agent", "1", "--max-cycles", "5"])
+    server = start_server(
+        ["--game", "tag", "--agent", f"rlhg={TAG_AGENT}", "--games-per-agent", "1", "--max-cycles", "30", "--countdown", "3"]
+    )
     server.join("layout-1")  # joined and consented; the page takes over the session below
     browser.get(server.url + "/")
     error = lambda: browser.find_element(By.ID, "join-error").text  # noqa: E731
@@ -147,6 +150,10 @@ def test_the_page_words_refusals_plainly_and_lays_the_questionnaire_scales_out_o
     browser.find_element(By.ID, "join-btn").click()
     wait_for(lambda: browser.find_element(By.ID, "play").is_displayed(), what="the game page")
     browser.find_element(By.ID, "start-btn").click()
+    status = lambda: browser.find_element(By.ID, "status").text  # noqa: E731
+    for left in (3, 2, 1):  # the countdown counts down
+        wait_for(lambda n=left: f"starting in {n} s" in status(), timeout=10, what=f"'starting in {left} s'")
+    wait_for(lambda: re.search(r"Step \d+ of 30\b", status()), timeout=10, what="'Step t of 30'")
     wait_for(lambda: browser.find_element(By.ID, "questions").is_displayed(), what="the questions after the game")
     for width in (1280, 390):
         browser.set_window_size(width, 900)

@@ -6,6 +6,7 @@ const KEY_NAMES = { ArrowUp: "up", ArrowDown: "down", ArrowLeft: "left", ArrowRi
   w: "w", a: "a", s: "s", d: "d", W: "w", A: "a", S: "s", D: "d" };
 let token = sessionStorage.getItem("rlhg-token");
 let socket = null, playing = false, state = null;
+let maxSteps = null, countdownTimer = null;  // the game's length, and the ticking "starting in N s"
 let gameKeys = new Set();  // the keys this study's game uses (the server's key_names): only these are sent
 
 async function api(path, body) {
@@ -91,12 +92,23 @@ function connect() {
       if (message.type === "ready") {
         $("start-btn").hidden = true;
         draw(message.scene);
-        $("status").textContent = `Agent ${message.code}: starting in ${message.countdown} s`;
+        maxSteps = message.max_steps;
+        const startsAt = performance.now() + message.countdown * 1000;
+        const tick = () => {
+          const left = Math.ceil((startsAt - performance.now()) / 1000);
+          if (left > 0) $("status").textContent = `Agent ${message.code}: starting in ${left} s`;
+          else clearInterval(countdownTimer);
+        };
+        clearInterval(countdownTimer);
+        tick();
+        countdownTimer = setInterval(tick, 100);
         setTimeout(() => { playing = true; }, message.countdown * 1000);
       } else if (message.type === "frame") {
         playing = true;
+        clearInterval(countdownTimer);
         draw(message.scene);
-        $("status").textContent = `Your score: ${message.score}   Team: ${message.team}   Step ${message.t}`;
+        const of = maxSteps ? ` of ${maxSteps}` : "";
+        $("status").textContent = `Your score: ${message.score}   Team: ${message.team}   Step ${message.t}${of}`;
       } else if (message.type === "over") {
         playing = false;
         $("status").textContent = `Game over: your score ${message.score}, team ${message.team}.`;
