@@ -78,11 +78,18 @@ def test_a_participant_plays_and_answers_in_a_real_browser(start_server, browser
     assert "game 1 of 1" in browser.find_element(By.ID, "play-info").text
     browser.find_element(By.ID, "start-btn").click()
     wait_for(lambda: "Your score" in browser.find_element(By.ID, "status").text, what="the first frame")
+    # note the keys the page sends (its socket is a global of play.js)
+    browser.execute_script(
+        "window.sentKeys = []; const send = socket.send.bind(socket);"
+        "socket.send = (m) => { const k = JSON.parse(m); if (k.type === 'key') window.sentKeys.push(k.key); send(m); };"
+    )
     keys = ActionChains(browser)
+    keys.key_down(Keys.SPACE).key_up(Keys.SPACE)  # not one of Tag's keys: the page does not send it
     keys.key_down(Keys.ARROW_UP).pause(1.5).key_up(Keys.ARROW_UP).pause(0.3)
     keys.key_down(Keys.ARROW_LEFT).pause(1.5).key_up(Keys.ARROW_LEFT).perform()
     browser.save_screenshot(str(tmp_path / "game.png"))
     wait_for(lambda: visible("questions"), timeout=30, what="the questions after the game")
+    assert browser.execute_script("return window.sentKeys") == ["up", "up", "left", "left"]
     for item, answer in {"helped": 4, "enjoyed": 5, "expected": 3, "again": 4}.items():
         browser.find_element(By.ID, f"q-{item}-{answer}").click()
     browser.find_element(By.ID, "comment").send_keys("it chased the prey with me")

@@ -121,9 +121,9 @@ function connect() {
 
 function onKey(event, down) {
   const name = KEY_NAMES[event.key];
-  if (!name || !gameKeys.has(name) || !playing || !socket) return;
-  event.preventDefault();
-  if (down && event.repeat) return;
+  if (!name || !playing || !socket) return;
+  event.preventDefault();  // no scrolling by arrows or space during a game
+  if (!gameKeys.has(name) || (down && event.repeat)) return;  // only the game's own keys are sent
   socket.send(JSON.stringify({ type: "key", key: name, down }));
 }
 document.addEventListener("keydown", (e) => onKey(e, true));
