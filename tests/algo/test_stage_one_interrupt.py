@@ -11,6 +11,14 @@ from stable_baselines3.common.env_util import make_vec_env
 from sb3_rlhg import RLHG, CoinShareEnv
 
 
+@pytest.fixture(autouse=True)
+def python_handles_ctrl_c():
+    """Python's own SIGINT handler (KeyboardInterrupt), as in a user's process: pytest-xdist's workers ignore SIGINT."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
 class CtrlCAt(BaseCallback):
     """Sends this process SIGINT (as Ctrl-C does) at the ``n``-th step: Python raises KeyboardInterrupt right there."""
 
