@@ -21,15 +21,15 @@ PIP=(.venv/bin/python -m pip install --quiet --disable-pip-version-check)
 pip_install() { "${PIP[@]}" "$@" 2> >(grep -v "^WARNING: Location '.*' is ignored" >&2); }
 step() { echo "[setup $(date +%H:%M:%S)] $*"; }
 
-# The times in the step messages: measured on a fresh 2-core machine with an empty pip cache, nearly idle, 2026-12-18
-# (docs/dependencies.md); on a loaded machine they grow several times.
-step "1/5 virtual environment .venv ($("$PYTHON" --version)), about 10 s"
+# The times in the step messages: measured in an empty clone on an idle 2-core machine with an empty pip cache,
+# 2026-12-18 (docs/dependencies.md: 1 min 40 s in all); on a loaded machine they grow several times.
+step "1/5 virtual environment .venv ($("$PYTHON" --version)), a few seconds"
 [ -x .venv/bin/python ] || "$PYTHON" -m venv .venv
 step "2/5 pip and setuptools at the locked versions ($LOCK), a few seconds"
 pip_install -c "$LOCK" pip setuptools
-step "3/5 PyTorch, CPU build ($(grep '^torch==' "$LOCK")), about 40 s"
+step "3/5 PyTorch, CPU build ($(grep '^torch==' "$LOCK")), about 30 s"
 pip_install -c "$LOCK" torch
-step "4/5 sb3-rlhg with its dev extra (SB3, PettingZoo, SuperSuit, mpe2, rl-zoo3, ...), about 1.5 min"
+step "4/5 sb3-rlhg with its dev extra (SB3, PettingZoo, SuperSuit, mpe2, rl-zoo3, ...), about a minute"
 # no build isolation: the package is built with the locked setuptools, not the newest; setuptools' banner about
 # editable installs says nothing a user of this checkout needs
 PYTHONWARNINGS="ignore:Editable installation" pip_install -c "$LOCK" --no-build-isolation -e ".[dev]"
