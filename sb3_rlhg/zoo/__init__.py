@@ -10,8 +10,10 @@ RLHG and HRE on rl-zoo3: its YAML schema, ExperimentManager, log layout and Optu
 - :class:`RLHGExperimentManager`, which adds these YAML keys to rl-zoo3's schema:
 
   ``pretrained_agent``
-      path of a PPO zip; the model is built with ``ALGOS[algo].from_pretrained`` (so ``rlhg`` runs and
-      logs Stage I before Stage II). ``policy`` and ``policy_kwargs`` then come from the zip.
+      path of a PPO zip (pi_0, e.g. from ``zoo_configs/ppo_pretrain.yml``); for ``rlhg`` / ``hre`` the model is built
+      with ``ALGOS[algo].from_pretrained`` (so ``rlhg`` runs and logs Stage I before Stage II), ``policy`` and
+      ``policy_kwargs`` then coming from the zip; for ``ppo`` the zip is continued as ``-i`` would, so PPO continued,
+      RLHG and HRE start from pi_0 the same way.
   ``beta``
       the env's probability of a human-agent episode: moved into ``env_kwargs["beta"]`` (``beta`` belongs
       to the partner embedding, not to the algorithm). ``env_kwargs: {filler: pretrained}`` makes the
