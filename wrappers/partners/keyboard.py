@@ -110,9 +110,11 @@ class KeyPartner:
         self.n_key_presses = 0
 
     def reset(self, seed: int | None = None) -> None:
-        """Forget held keys (a new episode starts with no key pressed)."""
+        """Forget held keys and the key-press count (a new episode starts with no key pressed, none counted)."""
         self._held.clear()
         self._tapped.clear()
+        self._pressed_at.clear()
+        self.n_key_presses = 0
 
     def press(self, key: str) -> bool:
         """A key went down; returns whether the game uses it."""
