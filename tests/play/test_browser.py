@@ -60,6 +60,18 @@ def wait_for(condition, timeout: float = 30.0, what: str = "the page"):
     raise TimeoutError(f"timed out waiting for {what}")
 
 
+def contrast(first: str, second: str) -> float:
+    """WCAG 2's contrast ratio of two ``#rrggbb`` colours."""
+
+    def luminance(color: str) -> float:
+        channels = [int(color[i : i + 2], 16) / 255 for i in (1, 3, 5)]
+        r, g, b = [c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4 for c in channels]
+        return 0.2126 * r + 0.7152 * g + 0.0722 * b
+
+    light, dark = sorted((luminance(first), luminance(second)), reverse=True)
+    return (light + 0.05) / (dark + 0.05)
+
+
 def test_a_participant_plays_and_answers_in_a_real_browser(start_server, browser, tmp_path):
     from selenium.webdriver.common.action_chains import ActionChains
     from selenium.webdriver.common.by import By
@@ -67,6 +79,7 @@ def test_a_participant_plays_and_answers_in_a_real_browser(start_server, browser
 
     server = start_server(
         ["--game", "tag", "--agent", f"rlhg={TAG_AGENT}", "--games-per-agent", "1", "--max-cycles", "150", "--countdown", "1"]
+        + ["--practice-steps", "20", "--completion-url", "https://example.org/done?p={participant}&cc={code}"]
     )
     browser.get(server.url + "/")
     visible = lambda element_id: browser.find_element(By.ID, element_id).is_displayed()  # noqa: E731
@@ -74,10 +87,27 @@ def test_a_participant_plays_and_answers_in_a_real_browser(start_server, browser
     browser.find_element(By.ID, "join-btn").click()
     wait_for(lambda: visible("consent"), what="the consent page")
     browser.find_element(By.ID, "consent-btn").click()
-    wait_for(lambda: visible("play"), what="the game page")
-    assert "game 1 of 1" in browser.find_element(By.ID, "play-info").text
+    # the instructions, with the legend of the pieces (a coloured swatch and its meaning each)
+    wait_for(lambda: visible("instructions"), what="the instructions page")
+    assert "red disc" in browser.find_element(By.ID, "guide-what").text
+    assert "practice" in browser.find_element(By.ID, "guide-games").text
+    swatches = browser.find_elements(By.CSS_SELECTOR, "#guide-legend .swatch")
+    assert len(swatches) == 3 and all(s.value_of_css_property("background-color") != "rgba(0, 0, 0, 0)" for s in swatches)
+    browser.find_element(By.ID, "instructions-btn").click()
+    # the practice game, with the legend beside the canvas, then its final score
+    wait_for(lambda: visible("play"), what="the practice game's page")
+    assert "Practice" in browser.find_element(By.ID, "play-info").text
+    assert len(browser.find_elements(By.CSS_SELECTOR, "#play-legend li")) == 3 and visible("play-legend")
+    browser.find_element(By.ID, "start-btn").click()
+    over = lambda: visible("over") and browser.find_element(By.ID, "over").text  # noqa: E731
+    wait_for(lambda: "final score" in (over() or ""), what="the practice game's final score")
+    wait_for(lambda: "game 1 of 1" in browser.find_element(By.ID, "play-info").text, what="the first game's page")
+    wait_for(lambda: visible("start-btn"), what="the first game's start button")
     browser.find_element(By.ID, "start-btn").click()
     wait_for(lambda: "Your score" in browser.find_element(By.ID, "status").text, what="the first frame")
+    # the YOU label is dark text on the ring's yellow: WCAG AA's 4.5:1 at least
+    text, back = browser.execute_script("return [YOU_TEXT, YOU_BACK]")
+    assert contrast(text, back) >= 4.5, (text, back)
     # note the keys the page sends (its socket is a global of play.js)
     browser.execute_script(
         "window.sentKeys = []; const send = socket.send.bind(socket);"
@@ -88,13 +118,20 @@ def test_a_participant_plays_and_answers_in_a_real_browser(start_server, browser
     keys.key_down(Keys.ARROW_UP).pause(1.5).key_up(Keys.ARROW_UP).pause(0.3)
     keys.key_down(Keys.ARROW_LEFT).pause(1.5).key_up(Keys.ARROW_LEFT).perform()
     browser.save_screenshot(str(tmp_path / "game.png"))
-    wait_for(lambda: visible("questions"), timeout=30, what="the questions after the game")
+    # the last game of the agent shows its final score too, until the participant goes on
+    wait_for(lambda: visible("continue-btn"), timeout=30, what="the game over screen")
+    assert re.search(r"Game over: your final score -?\d", browser.find_element(By.ID, "over").text)
+    browser.find_element(By.ID, "continue-btn").click()
+    wait_for(lambda: visible("questions"), what="the questions after the game")
     assert browser.execute_script("return window.sentKeys") == ["up", "up", "left", "left"]
     for item, answer in {"helped": 4, "enjoyed": 5, "expected": 3, "again": 4}.items():
         browser.find_element(By.ID, f"q-{item}-{answer}").click()
     browser.find_element(By.ID, "comment").send_keys("it chased the prey with me")
     browser.find_element(By.ID, "submit-answers").click()
     wait_for(lambda: visible("thanks"), what="the thank-you page")
+    code = wait_for(lambda: browser.find_element(By.ID, "completion-code").text, what="the completion code")
+    link = browser.find_element(By.ID, "completion-link").get_attribute("href")
+    assert link == f"https://example.org/done?p=browser-1&cc={code}" and visible("completion-next")
 
     # the admin page: refused without the token, then the per-agent table and the plot
     browser.get(server.url + "/admin")
@@ -116,10 +153,14 @@ def test_a_participant_plays_and_answers_in_a_real_browser(start_server, browser
     SCREENSHOT.parent.mkdir(parents=True, exist_ok=True)
     shutil.copy(tmp_path / "game.png", SCREENSHOT)
     with sqlite3.connect(tmp_path / "study.sqlite") as db:
-        games = db.execute("SELECT status, steps, key_presses FROM games").fetchall()
-        actions = [a for (a,) in db.execute("SELECT human_action FROM steps ORDER BY t")]
+        games = db.execute("SELECT status, steps, key_presses FROM games WHERE block >= 0").fetchall()
+        practice = db.execute("SELECT status, steps FROM games WHERE block < 0").fetchall()
+        stored_code = db.execute("SELECT value FROM study WHERE key = 'completion:browser-1'").fetchone()[0]
+        real = "SELECT human_action FROM steps JOIN games ON id = game_id WHERE block >= 0 ORDER BY t"
+        actions = [a for (a,) in db.execute(real)]
         answers = db.execute("SELECT helped, enjoyed, expected, again, comment FROM answers").fetchall()
-    assert games == [("done", 150, 2)]
+    assert games == [("done", 150, 2)] and practice == [("practice", 20)] and stored_code == f'"{code}"'
+
     assert len(actions) == 150 and actions.count(MPE_UP) >= 15 and actions.count(MPE_LEFT) >= 15
     assert answers == [(4, 5, 3, 4, "it chased the prey with me")]
 
@@ -142,6 +183,7 @@ def test_the_page_words_refusals_plainly_counts_down_shows_the_steps_and_lays_th
 
     server = start_server(
         ["--game", "tag", "--agent", f"rlhg={TAG_AGENT}", "--games-per-agent", "1", "--max-cycles", "30", "--countdown", "3"]
+        + ["--practice-steps", "0"]
     )
     server.join("layout-1")  # joined and consented; the page takes over the session below
     browser.get(server.url + "/")
@@ -155,12 +197,17 @@ def test_the_page_words_refusals_plainly_counts_down_shows_the_steps_and_lays_th
     browser.find_element(By.ID, "pid").clear()
     browser.find_element(By.ID, "pid").send_keys("layout-1")
     browser.find_element(By.ID, "join-btn").click()
+    # no practice game: the instructions come before the first game
+    wait_for(lambda: browser.find_element(By.ID, "instructions").is_displayed(), what="the instructions")
+    browser.find_element(By.ID, "instructions-btn").click()
     wait_for(lambda: browser.find_element(By.ID, "play").is_displayed(), what="the game page")
     browser.find_element(By.ID, "start-btn").click()
     status = lambda: browser.find_element(By.ID, "status").text  # noqa: E731
     for left in (3, 2, 1):  # the countdown counts down
         wait_for(lambda n=left: f"starting in {n} s" in status(), timeout=10, what=f"'starting in {left} s'")
     wait_for(lambda: re.search(r"Step \d+ of 30\b", status()), timeout=10, what="'Step t of 30'")
+    wait_for(lambda: browser.find_element(By.ID, "continue-btn").is_displayed(), what="the game over screen")
+    browser.find_element(By.ID, "continue-btn").click()
     wait_for(lambda: browser.find_element(By.ID, "questions").is_displayed(), what="the questions after the game")
     for width in (1280, 390):
         browser.set_window_size(width, 900)

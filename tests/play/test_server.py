@@ -21,7 +21,7 @@ def test_eight_participants_play_at_once_and_every_step_is_saved(start_server, t
     steps = 300  # 20 s at 15 steps/s
     server = start_server(
         ["--game", "tag", "--agent", f"a={TAG_AGENT}", "--agent", f"b={TAG_AGENT}"]
-        + ["--max-cycles", str(steps), "--countdown", "0", "--games-per-agent", "1"]
+        + ["--max-cycles", str(steps), "--countdown", "0", "--practice-steps", "0", "--games-per-agent", "1"]
     )
     # a participant stops at the first page after its time is up: one game each
     reports = asyncio.run(run_load(server.url, 8, 1.0, ["up", "down", "left", "right"]))
@@ -45,7 +45,8 @@ def test_eight_participants_play_at_once_and_every_step_is_saved(start_server, t
 
 
 def test_a_killed_server_loses_at_most_the_last_second_and_restarts_cleanly(start_server, tmp_path):
-    args = ["--game", "tag", "--agent", f"a={TAG_AGENT}", "--max-cycles", "600", "--countdown", "0", "--games-per-agent", "1"]
+    args = ["--game", "tag", "--agent", f"a={TAG_AGENT}", "--max-cycles", "600", "--countdown", "0"]
+    args += ["--practice-steps", "0", "--games-per-agent", "1"]
     server = start_server(args)
     token = server.join("crash-1")
     frames = 0
@@ -84,7 +85,8 @@ def test_a_killed_server_loses_at_most_the_last_second_and_restarts_cleanly(star
 
 
 def test_a_stopped_server_marks_the_game_being_played_interrupted_with_its_steps(start_server, tmp_path):
-    args = ["--game", "tag", "--agent", f"a={TAG_AGENT}", "--max-cycles", "600", "--countdown", "0", "--games-per-agent", "1"]
+    args = ["--game", "tag", "--agent", f"a={TAG_AGENT}", "--max-cycles", "600", "--countdown", "0"]
+    args += ["--practice-steps", "0", "--games-per-agent", "1"]
     server = start_server(args)
     token = server.join("stop-1")
     with ws_client.connect(server.ws_url()) as ws:

@@ -34,6 +34,7 @@ def make_client(tmp_path: Path, **kwargs) -> tuple[TestClient, Store]:
         "max_cycles": 12,
         "countdown": 0.0,
         "admin_token": "adm",
+        "practice_steps": 0,  # the practice game has tests of its own (test_participant_path.py)
         **kwargs,
     }
     store = Store(f"sqlite:///{tmp_path / 'study.sqlite'}")

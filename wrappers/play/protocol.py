@@ -65,19 +65,29 @@ def game_seed(salt: str, number: int, round_: int) -> int:
     return int.from_bytes(digest[:4], "little") % (2**31 - 1)
 
 
-def next_page(participant: dict[str, Any], done: dict[int, int], answered: set[int], games_per_agent: int) -> dict[str, Any]:
-    """What the participant does next: ``consent``, ``play`` (block, agent, round), ``questions`` (block, agent) or ``thanks``.
+#: the block of the practice game (before the first agent's block 0): it does not count in any analysis
+PRACTICE_BLOCK = -1
+
+
+def next_page(
+    participant: dict[str, Any], done: dict[int, int], answered: set[int], games_per_agent: int, practice: bool = False
+) -> dict[str, Any]:
+    """What the participant does next: ``consent``, ``play`` (block, agent, round, practice), ``questions`` (block,
+    agent) or ``thanks``.
 
     :param participant: the participant row (``consented``, ``agent_order``)
-    :param done: finished games per block
+    :param done: finished games per block (the practice game's block is :data:`PRACTICE_BLOCK`)
     :param answered: blocks whose questions are answered
     :param games_per_agent: N
+    :param practice: a practice game with the first agent of the order comes before the first block
     """
     if not participant["consented"]:
         return {"page": "consent"}
+    if practice and not done.get(PRACTICE_BLOCK, 0):
+        return {"page": "play", "block": PRACTICE_BLOCK, "agent": participant["agent_order"][0], "round": 0, "practice": True}
     for block, agent in enumerate(participant["agent_order"]):
         if done.get(block, 0) < games_per_agent:
-            return {"page": "play", "block": block, "agent": agent, "round": done.get(block, 0)}
+            return {"page": "play", "block": block, "agent": agent, "round": done.get(block, 0), "practice": False}
         if block not in answered:
             return {"page": "questions", "block": block, "agent": agent}
     return {"page": "thanks"}

@@ -18,7 +18,7 @@ import numpy as np
 from scipy import stats
 
 from wrappers.demos.recording import Demonstrations, concatenate
-from wrappers.play.store import DONE, ITEMS, Store, unfloats
+from wrappers.play.store import DONE, ITEMS, PRACTICE, Store, unfloats
 
 
 def _mean_ci(values: list[float], seed: int = 0) -> dict[str, Any]:
@@ -51,7 +51,8 @@ def admin_summary(store: Store, agents: list[dict[str, Any]]) -> dict[str, Any]:
                 "consented": p["consented"],
                 "order": [agents[a]["code"] for a in json.loads(p["agent_order"])],
                 "games_done": sum(g["status"] == DONE for g in mine),
-                "games_unfinished": sum(g["status"] != DONE for g in mine),
+                "games_unfinished": sum(g["status"] not in (DONE, PRACTICE) for g in mine),
+                "practice": sum(g["status"] == PRACTICE for g in mine),
                 "answered": sum(a["pid"] == p["pid"] for a in answers),
             }
         )
@@ -92,25 +93,31 @@ def games_csv(store: Store, agents: list[dict[str, Any]]) -> str:
     """One row per game: participant, agent (code and label), block, round, seed, status, returns, and the answers.
 
     Text that a spreadsheet would run as a formula (a free-text answer starting with ``=``, ``+``, ``-``, ``@``) is
-    written with a leading ``'`` (:func:`csv_cell`); the database keeps it as it was written.
+    written with a leading ``'`` (:func:`csv_cell`); the database keeps it as it was written. The practice game
+    (``kind`` ``practice``, block -1, status ``practice`` once played to its end) has no answers: leave it out of
+    any analysis (``kind == "study"``). ``completion_code`` is the code the participant's thanks page showed.
     """
     answers = {(a["pid"], a["agent"]): a for a in store.table("answers")}
+    settings = store.settings()
     out = io.StringIO()
     fields = ["game_id", "participant", "agent", "label", "block", "round", "seed", "status", "started", "ended", "steps"]
-    fields += ["human_return", "task_return", "key_presses", *ITEMS, "comment"]
+    fields += ["human_return", "task_return", "key_presses", *ITEMS, "comment", "kind", "completion_code"]
     writer = csv.DictWriter(out, fieldnames=fields)
     writer.writeheader()
     for game in sorted(store.table("games"), key=lambda g: g["id"]):
-        answer = answers.get((game["pid"], game["agent"]), {})
+        practice = game["block"] < 0
+        answer = {} if practice else answers.get((game["pid"], game["agent"]), {})
         row = {
             "game_id": game["id"],
             "participant": game["pid"],
+            "kind": "practice" if practice else "study",
             "agent": agents[game["agent"]]["code"],
             "label": agents[game["agent"]]["label"],
             **{k: game[k] for k in ("block", "round", "seed", "status", "started", "ended", "steps")},
             **{k: game[k] for k in ("human_return", "task_return", "key_presses")},
             **{item: answer.get(item, "") for item in ITEMS},
             "comment": answer.get("comment", ""),
+            "completion_code": settings.get(f"completion:{game['pid']}", ""),
         }
         writer.writerow({key: csv_cell(value) for key, value in row.items()})
     return out.getvalue()

@@ -36,6 +36,15 @@ def make_parser() -> argparse.ArgumentParser:
     parser.add_argument("--consent", type=Path, default=None, help="file with the consent text to show")
     parser.add_argument("--countdown", type=float, default=3.0, help="seconds between showing a game and its start")
     parser.add_argument("--flush-seconds", type=float, default=0.5, help="longest time a step waits to be committed")
+    parser.add_argument(
+        "--practice-steps", type=int, default=100, help="steps of the practice game before the first agent (0: none)"
+    )
+    parser.add_argument(
+        "--completion-url",
+        default=None,
+        help="where the thanks page sends participants, {participant} and {code} filled in (e.g. a Prolific URL)",
+    )
+    parser.add_argument("--hello-timeout", type=float, default=10.0, help="seconds a new connection has to say hello")
     parser.add_argument("--make-ids", type=int, default=None, metavar="N", help="print N random participant ids and exit")
     return parser
 
@@ -71,6 +80,9 @@ def main(argv: list[str] | None = None) -> None:
         participants=allowed,
         countdown=args.countdown,
         flush_seconds=args.flush_seconds,
+        practice_steps=args.practice_steps,
+        completion_url=args.completion_url,
+        hello_timeout=args.hello_timeout,
     )
     if args.admin_token:
         config.admin_token = args.admin_token

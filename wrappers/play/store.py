@@ -31,8 +31,8 @@ from wrappers.play.session import QUESTIONS
 ITEMS = tuple(QUESTIONS)
 
 #: how a game ended: finished (counts toward the protocol), left (the page closed: played again), interrupted (the
-#: server stopped: played again)
-DONE, PLAYING, LEFT, INTERRUPTED = "done", "playing", "left", "interrupted"
+#: server stopped: played again); a practice game played to its end is ``practice`` (it counts in no analysis)
+DONE, PLAYING, LEFT, INTERRUPTED, PRACTICE = "done", "playing", "left", "interrupted", "practice"
 
 metadata = sa.MetaData()
 study = sa.Table("study", metadata, sa.Column("key", sa.String(64), primary_key=True), sa.Column("value", sa.Text))
@@ -237,11 +237,11 @@ class Store:
             )
 
     def progress(self, pid: str) -> tuple[dict[int, int], set[int]]:
-        """Finished games per block, and the blocks answered."""
+        """Finished games per block (the practice game's too), and the blocks answered."""
         with self.engine.connect() as conn:
             done = conn.execute(
                 sa.select(games.c.block, sa.func.count())
-                .where(games.c.pid == pid, games.c.status == DONE)
+                .where(games.c.pid == pid, games.c.status.in_((DONE, PRACTICE)))
                 .group_by(games.c.block)
             ).all()
             answered = conn.execute(sa.select(answers.c.block).where(answers.c.pid == pid)).scalars().all()

@@ -24,6 +24,7 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Any
+from urllib.parse import quote
 
 import anyio
 import numpy as np
@@ -36,10 +37,11 @@ from pydantic import ValidationError
 from wrappers.demos.recording import seat_metadata
 from wrappers.partners.keyboard import KEY_HELP, KEY_MAPS, KeyPartner, key_map_name
 from wrappers.play import protocol, report
+from wrappers.play.guide import guide
 from wrappers.play.match import load_agent, open_match
 from wrappers.play.scenes import scene
-from wrappers.play.session import QUESTIONS, agent_kind, sha256
-from wrappers.play.store import DONE, INTERRUPTED, LEFT, Store, floats
+from wrappers.play.session import _CODE_ALPHABET, QUESTIONS, agent_kind, sha256
+from wrappers.play.store import DONE, INTERRUPTED, LEFT, PRACTICE, Store, floats
 
 STATIC = Path(__file__).parent / "static"
 log = logging.getLogger("sb3_rlhg.play")
@@ -67,6 +69,10 @@ class StudyConfig:
     :param flush_seconds: the longest a step waits to be committed to the database
     :param hello_timeout: seconds a new websocket has to send its ``hello`` before it is closed
     :param labels: a label per agent (default: PPO / HRE / RLHG read from the zip)
+    :param practice_steps: steps of the practice game before the first agent's games, with the first agent of the
+        order (stored with status ``practice``, in no analysis; 0: no practice game)
+    :param completion_url: where the thanks page sends the participant (e.g. Prolific's), ``{participant}`` and
+        ``{code}`` (the completion code) filled in; None: the page only shows the completion code
     """
 
     game: str
@@ -85,6 +91,8 @@ class StudyConfig:
     flush_seconds: float = 0.5
     labels: list[str] | None = None
     hello_timeout: float = 10.0
+    practice_steps: int = 100
+    completion_url: str | None = None
 
 
 class StudyServer:
@@ -97,8 +105,11 @@ class StudyServer:
             raise ValueError(f"rate={config.rate}: expected a positive number of steps per second")
         if not config.agents:
             raise ValueError("A study needs at least one agent zip")
+        if config.practice_steps < 0:
+            raise ValueError(f"practice_steps={config.practice_steps}: expected 0 (no practice game) or more")
         self.config, self.store = config, store
         self.keys = KEY_HELP[key_map_name(config.game)]
+        self.guide = guide(config.game, len(config.agents), config.games_per_agent, config.practice_steps)
         self.key_names = sorted(KEY_MAPS[key_map_name(config.game)][0])  # the page sends only these
         self.policies = [load_agent(path) for path in config.agents]
         labels = config.labels or [agent_kind(path) for path in config.agents]
@@ -123,7 +134,7 @@ class StudyServer:
     async def state(self, participant: dict[str, Any]) -> dict[str, Any]:
         """The participant's next page, with what the page needs to show it."""
         done, answered = await self.run_db(self.store.progress, participant["pid"])
-        page = protocol.next_page(participant, done, answered, self.config.games_per_agent)
+        page = self.next_page(participant, done, answered)
         out = {**page, "participant": participant["pid"], "n_agents": len(self.agents), "n_games": self.config.games_per_agent}
         if "agent" in page:
             out["code"] = self.agents[page.pop("agent")]["code"]
@@ -132,22 +143,38 @@ class StudyServer:
             out["consent"] = self.config.consent
         if page["page"] == "questions":
             out["questions"] = QUESTIONS
+        if page["page"] == "play":
+            out["guide"] = self.guide
+            out["first"] = page["practice"] or (not self.config.practice_steps and page["block"] == 0 and page["round"] == 0)
+        if page["page"] == "thanks":
+            out["completion_code"] = await self.run_db(
+                self.store.set_default, f"completion:{participant['pid']}", completion_code()
+            )
+            if self.config.completion_url:
+                url = self.config.completion_url.replace("{participant}", quote(participant["pid"], safe=""))
+                out["completion_url"] = url.replace("{code}", out["completion_code"])
         out["keys"] = self.keys
         out["key_names"] = self.key_names
         return out
+
+    def next_page(self, participant: dict[str, Any], done: dict[int, int], answered: set[int]) -> dict[str, Any]:
+        games_per_agent, practice = self.config.games_per_agent, self.config.practice_steps > 0
+        return protocol.next_page(participant, done, answered, games_per_agent, practice=practice)
 
     async def play(self, ws: WebSocket, participant: dict[str, Any], partner: KeyPartner) -> None:
         """Play the participant's next game to its end (or until the page leaves), recording every step."""
         config, pid = self.config, participant["pid"]
         done, answered = await self.run_db(self.store.progress, pid)
-        page = protocol.next_page(participant, done, answered, config.games_per_agent)
+        page = self.next_page(participant, done, answered)
         if page["page"] != "play":
             await ws.send_json({"type": "state", "state": await self.state(participant)})
             return
         agent_index, block, round_ = page["agent"], page["block"], page["round"]
-        seed = protocol.game_seed(self.salt, participant["number"], round_)
+        seed = protocol.game_seed(self.salt, participant["number"], -1 if page["practice"] else round_)
+        practice = page["practice"]
+        max_cycles = config.practice_steps if practice else config.max_cycles
         policy = self.policies[agent_index].fresh()  # this game's own sampler (and LSTM state): games run at once
-        env = await asyncio.to_thread(open_match, config.game, policy, partner, config.max_cycles)
+        env = await asyncio.to_thread(open_match, config.game, policy, partner, max_cycles)
         embedded = env.embedded
         seat_events: list[dict[str, Any]] = []
         embedded.add_seat_observer(lambda event: seat_events.append(event) if event["kind"] == "step" else None)
@@ -159,15 +186,14 @@ class StudyServer:
         batch: list[dict[str, Any]] = []
         writes: list[asyncio.Future] = []
         status = LEFT
-        presses_before = partner.n_key_presses
         code = self.agents[agent_index]["code"]
         header = {"code": code, "block": block, "round": round_, "max_steps": embedded.max_cycles, "rate": config.rate}
+        header["practice"] = practice
         loop = asyncio.get_running_loop()
         try:
             await ws.send_json({"type": "ready", **header, "countdown": config.countdown, "scene": scene(embedded)})
             await asyncio.sleep(config.countdown)
-            partner.reset()
-            presses_before = partner.n_key_presses  # the partner lives for the connection: count this game's own
+            partner.reset()  # the partner lives for the connection: its key-press count starts again at each game
             started = loop.time()
             next_tick, last_flush = started, started
             ended = False
@@ -211,7 +237,7 @@ class StudyServer:
                     await asyncio.sleep(delay)
                 else:
                     next_tick = loop.time()  # fell behind: go on at the rate, do not burst to catch up
-            status = DONE
+            status = PRACTICE if practice else DONE
         finally:
             if status == LEFT and self.stopping:
                 status = INTERRUPTED  # the server stopped, not the page: played again, as after a crash
@@ -222,13 +248,20 @@ class StudyServer:
                 "human_return": float(human.sum()),
                 "human_returns": json.dumps([float(x) for x in human]),
                 "task_return": float(task),
-                "key_presses": partner.n_key_presses - presses_before,
+                "key_presses": partner.n_key_presses,
             }
             writes.append(loop.run_in_executor(self.db, self.store.add_steps, batch, summary))
             env.close()
             await asyncio.gather(*writes)
-        await ws.send_json({"type": "over", "score": float(human.sum()), "team": float(task), "steps": t})
+        await ws.send_json(
+            {"type": "over", "score": float(human.sum()), "team": float(task), "steps": t, "practice": practice}
+        )
         await ws.send_json({"type": "state", "state": await self.state(await self.run_db(self.store.participant, pid))})
+
+
+def completion_code() -> str:
+    """A participant's completion code: 12 random letters and digits (60 bits), shown on the thanks page."""
+    return "".join(secrets.choice(_CODE_ALPHABET) for _ in range(12))
 
 
 def _log_failure(game: asyncio.Task) -> None:

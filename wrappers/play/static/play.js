@@ -8,6 +8,9 @@ let token = sessionStorage.getItem("rlhg-token");
 let socket = null, playing = false, state = null;
 let maxSteps = null, countdownTimer = null;  // the game's length, and the ticking "starting in N s"
 let gameKeys = new Set();  // the keys this study's game uses (the server's key_names): only these are sent
+let afterGame = null, instructionsRead = false;  // the next page once a game is over: shown when the participant has read the final score
+// the YOU label: black on the ring's yellow (contrast 14:1, above WCAG AA's 4.5:1 on any game's background)
+const YOU_TEXT = "#000000", YOU_BACK = "#ffd21f";
 
 async function api(path, body) {
   const options = { method: body === undefined ? "GET" : "POST", headers: { "X-Session-Token": token || "" } };
@@ -21,7 +24,22 @@ async function api(path, body) {
 }
 
 function show(section) {
-  for (const id of ["join", "consent", "play", "questions", "thanks"]) $(id).hidden = id !== section;
+  for (const id of ["join", "consent", "instructions", "play", "questions", "thanks"]) $(id).hidden = id !== section;
+}
+
+function legend(list, items) {
+  list.innerHTML = "";
+  for (const [color, meaning] of items) {
+    const item = document.createElement("li"), swatch = document.createElement("span"), text = document.createElement("span");
+    swatch.className = "swatch"; swatch.style.background = color; text.textContent = meaning;
+    item.append(swatch, text); list.appendChild(item);
+  }
+}
+
+function showInstructions(guide) {
+  for (const part of ["title", "what", "keys", "score", "teammate", "games"]) $(`guide-${part}`).textContent = guide[part];
+  legend($("guide-legend"), guide.legend);
+  show("instructions");
 }
 
 function render(next) {
@@ -29,13 +47,22 @@ function render(next) {
   if (Array.isArray(next.key_names)) gameKeys = new Set(next.key_names);
   if (next.page === "consent") { $("consent-text").textContent = next.consent; show("consent"); }
   else if (next.page === "play") {
-    $("play-info").textContent = `Agent ${next.code}: game ${next.round + 1} of ${next.n_games}` +
-      ` (agent ${next.block + 1} of ${next.n_agents}).`;
+    $("play-info").textContent = next.practice ? `Practice game with agent ${next.code}: it does not count.` :
+      `Agent ${next.code}: game ${next.round + 1} of ${next.n_games} (agent ${next.block + 1} of ${next.n_agents}).`;
     $("keys").textContent = "Keys: " + next.keys;
     $("start-btn").hidden = false;
-    show("play");
+    $("continue-btn").hidden = true;
+    legend($("play-legend"), next.guide.legend);
+    if (next.first && $("play").hidden && !instructionsRead) showInstructions(next.guide); else show("play");
   } else if (next.page === "questions") { buildQuestions(next); show("questions"); }
-  else if (next.page === "thanks") show("thanks");
+  else if (next.page === "thanks") {
+    $("completion-code").textContent = next.completion_code;
+    if (next.completion_url) {
+      $("completion-link").href = next.completion_url;
+      $("completion-next").hidden = false; $("completion-close").hidden = true;
+    }
+    show("thanks");
+  }
 }
 
 function buildQuestions(next) {
@@ -73,7 +100,10 @@ function draw(scene) {
   if (scene.you) {  // ring the player's own character, as scripts/play.py does
     const [x, y, r] = scene.you;
     ctx.beginPath(); ctx.arc(x, y, r, 0, 2 * Math.PI); ctx.strokeStyle = "#ffd21f"; ctx.lineWidth = 4; ctx.stroke();
-    ctx.fillStyle = "#c79a00"; ctx.font = "bold 16px sans-serif"; ctx.textAlign = "center"; ctx.fillText("YOU", x, y + r + 16);
+    ctx.font = "bold 16px sans-serif"; ctx.textAlign = "center";
+    const w = ctx.measureText("YOU").width + 8;
+    ctx.fillStyle = YOU_BACK; ctx.fillRect(x - w / 2, y + r + 2, w, 19);
+    ctx.fillStyle = YOU_TEXT; ctx.fillText("YOU", x, y + r + 17);
   }
 }
 
@@ -91,6 +121,7 @@ function connect() {
       const message = JSON.parse(event.data);
       if (message.type === "ready") {
         $("start-btn").hidden = true;
+        $("over").hidden = true;
         draw(message.scene);
         maxSteps = message.max_steps;
         const startsAt = performance.now() + message.countdown * 1000;
@@ -111,9 +142,16 @@ function connect() {
         $("status").textContent = `Your score: ${message.score}   Team: ${message.team}   Step ${message.t}${of}`;
       } else if (message.type === "over") {
         playing = false;
-        $("status").textContent = `Game over: your score ${message.score}, team ${message.team}.`;
+        $("status").textContent = "";
+        const what = message.practice ? "Practice game over (it does not count)" : "Game over";
+        $("over").textContent = `${what}: your final score ${message.score}, team ${message.team}.`;
+        $("over").hidden = false;
+        afterGame = {};
       } else if (message.type === "state") {
-        if (message.state.page !== "play" || !playing) render(message.state);
+        if (afterGame && message.state.page !== "play") {  // the final score stays until the participant goes on
+          afterGame = message.state;
+          $("continue-btn").hidden = false;
+        } else if (message.state.page !== "play" || !playing) { afterGame = null; render(message.state); }
       }
     };
   });
@@ -140,6 +178,8 @@ $("join-btn").onclick = async () => {
     render(joined.state);
   } catch (error) { $("join-error").textContent = error.message; }
 };
+$("instructions-btn").onclick = () => { instructionsRead = true; show("play"); };
+$("continue-btn").onclick = () => { const next = afterGame; afterGame = null; $("over").hidden = true; render(next); };
 $("consent-btn").onclick = async () => render(await api("/api/consent", {}));
 $("start-btn").onclick = async () => {
   $("start-btn").hidden = true;
