@@ -154,6 +154,17 @@ COLUMNS = (  # (key, header, format)
 )
 
 
+def vec_env_table(rows: dict[str, dict[str, float]]) -> str:
+    """``--vec-env``'s rows as a Markdown table."""
+    counts = sorted(int(key.rsplit("_", 1)[1]) for key in next(iter(rows.values())) if key.startswith("subproc_speedup_"))
+    header = "| layout | " + " | ".join(f"{n} envs: dummy / subproc (ratio)" for n in counts) + " |"
+    lines = [header, "|---|" + "---|" * len(counts)]
+    for layout, row in rows.items():
+        cells = [f"{row[f'dummy_{n}']:,.0f} / {row[f'subproc_{n}']:,.0f} ({row[f'subproc_speedup_{n}']:.2f}x)" for n in counts]
+        lines.append(f"| `{layout}` | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def training_table(rows: dict[str, dict[str, float]]) -> str:
     """``--train``'s rows as a Markdown table."""
     lines = ["| layout | PPO steps/s before | PPO steps/s now | ratio (median per round) |", "|---|---|---|---|"]
@@ -186,6 +197,9 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     parser.add_argument(
         "--train", action="store_true", help="PPO's training steps/s instead, before against now (bench_training)"
     )
+    parser.add_argument(
+        "--vec-env", action="store_true", help="PPO's training steps/s with --vec-env subproc against dummy, 2/4/8 envs"
+    )
     args = parser.parse_args(argv)
     import torch as th
 
@@ -193,7 +207,11 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     load_before, start = os.getloadavg(), time.perf_counter()
     rows = {}
     for layout in args.layouts:
-        if args.train:
+        if args.vec_env:
+            from wrappers.overcooked.bench_training import vec_env_rates
+
+            rows[layout] = vec_env_rates(layout, args.rounds, args.seed)
+        elif args.train:
             from wrappers.overcooked.bench_training import training_rates
 
             rows[layout] = training_rates(layout, args.rounds, args.seed)
@@ -208,11 +226,11 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         "load": [round(x, 2) for x in load],
         "cpu_count": os.cpu_count(),
         "python": platform.python_version(),
-        "settings": {k: getattr(args, k) for k in ("steps", "states", "rounds", "seed", "train")},
+        "settings": {k: getattr(args, k) for k in ("steps", "states", "rounds", "seed", "train", "vec_env")},
         "layouts": rows,
     }
     print("\nsteps (or states) per second, median of", args.rounds, "rounds:\n")
-    print(training_table(rows) if args.train else table(rows))
+    print(vec_env_table(rows) if args.vec_env else training_table(rows) if args.train else table(rows))
     print(
         f"\nload average (1, 5, 15 min) on {os.cpu_count()} cores: {', '.join(f'{x:.2f}' for x in load_before)} before, "
         f"{', '.join(f'{x:.2f}' for x in load)} after; {result['seconds']:.0f} s"

@@ -22,10 +22,13 @@ N_ENVS = 4
 SETUPS = {"before": ("overcooked-ai", "policy"), "default": ("numpy", "clone")}  # name -> (featurizer, partner)
 
 
-def _training_block(layout: str, featurizer: str, partner: str, seed: int) -> tuple[int, Callable[[], None]]:
+def _training_block(
+    layout: str, featurizer: str, partner: str, seed: int, n_envs: int = N_ENVS, subproc: bool = False
+) -> tuple[int, Callable[[], None]]:
     """A PPO on ``rlhg/Overcooked-<layout>-v0`` and a function training it for two more rollouts."""
     from stable_baselines3 import PPO
     from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
     import wrappers
     from wrappers.overcooked import clone_path
@@ -33,13 +36,16 @@ def _training_block(layout: str, featurizer: str, partner: str, seed: int) -> tu
     env_kwargs: dict[str, Any] = {"featurizer": featurizer, "reward_shaping": 1.0}
     if partner == "policy":
         env_kwargs["partner"] = wrappers.PolicyPartner.load(str(clone_path(layout, "bc")), deterministic=False)
-    env = make_vec_env(f"rlhg/Overcooked-{layout}-v0", n_envs=N_ENVS, seed=seed, env_kwargs=env_kwargs)
+    vec_env_cls = SubprocVecEnv if subproc else DummyVecEnv
+    env_id = f"rlhg/Overcooked-{layout}-v0"
+    env = make_vec_env(env_id, n_envs=n_envs, seed=seed, env_kwargs=env_kwargs, vec_env_cls=vec_env_cls)
     model = PPO("MlpPolicy", env, seed=seed, verbose=0, **STUDY_PPO)
-    steps = 2 * STUDY_PPO["n_steps"] * N_ENVS
+    steps = 2 * STUDY_PPO["n_steps"] * n_envs
 
     def run() -> None:
         model.learn(steps, reset_num_timesteps=False)
 
+    run.env = env  # type: ignore[attr-defined]
     return steps, run
 
 
@@ -59,4 +65,34 @@ def training_rates(layout: str, rounds: int, seed: int) -> dict[str, float]:
     ratios = [d / b for d, b in zip(rates["default"], rates["before"], strict=True)]
     row = {f"train_{name}": float(statistics.median(values)) for name, values in rates.items()}
     row["train_speedup"] = float(statistics.median(ratios))
+    return row
+
+
+def vec_env_rates(layout: str, rounds: int, seed: int, n_envs: tuple[int, ...] = (2, 4, 8)) -> dict[str, float]:
+    """
+    Training steps/s with rl-zoo3's ``--vec-env subproc`` (one process per env copy) against the default
+    ``DummyVecEnv``, for each ``n_envs``, interleaved; ``subproc_speedup_<n>`` is the median per-round ratio. The
+    torch thread count stays 1 in every process.
+    """
+    blocks = {
+        f"{kind}_{n}": _training_block(layout, "numpy", "clone", seed, n, subproc=kind == "subproc")
+        for n in n_envs
+        for kind in ("dummy", "subproc")
+    }
+    for _, run in blocks.values():
+        run()
+    rates: dict[str, list[float]] = {name: [] for name in blocks}
+    names = list(blocks)
+    for r in range(rounds):
+        for name in names[r % len(names) :] + names[: r % len(names)]:
+            steps, run = blocks[name]
+            start = time.perf_counter()
+            run()
+            rates[name].append(steps / (time.perf_counter() - start))
+    row = {name: float(statistics.median(values)) for name, values in rates.items()}
+    for n in n_envs:
+        ratios = [s / d for s, d in zip(rates[f"subproc_{n}"], rates[f"dummy_{n}"], strict=True)]
+        row[f"subproc_speedup_{n}"] = float(statistics.median(ratios))
+    for _, run in blocks.values():
+        run.env.close()  # type: ignore[attr-defined]  (the subprocesses end here, not with the interpreter)
     return row
