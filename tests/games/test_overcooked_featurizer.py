@@ -408,3 +408,11 @@ def test_bench_training_smoke(capsys):
     row = result["layouts"]["cramped_room"]
     assert set(row) == {"train_before", "train_default", "train_speedup"} and row["train_speedup"] > 0
     assert "| `cramped_room` |" in capsys.readouterr().out
+
+
+@pytest.mark.trains
+def test_bench_vec_env_smoke():
+    from wrappers.overcooked.bench_training import vec_env_rates
+
+    row = vec_env_rates("cramped_room", rounds=1, seed=0, n_envs=(1,))
+    assert set(row) == {"dummy_1", "subproc_1", "subproc_speedup_1"} and row["subproc_speedup_1"] > 0

@@ -11,6 +11,7 @@ Each round times a block of two rollouts of each model, in rotating order; the p
 
 from __future__ import annotations
 
+import functools
 import statistics
 import time
 from collections.abc import Callable
@@ -20,6 +21,14 @@ from typing import Any
 STUDY_PPO = {"n_steps": 400, "batch_size": 400, "n_epochs": 4, "ent_coef": 0.01, "learning_rate": 3e-4}
 N_ENVS = 4
 SETUPS = {"before": ("overcooked-ai", "policy"), "default": ("numpy", "clone")}  # name -> (featurizer, partner)
+
+
+def _make_env(env_id: str, **kwargs: Any) -> Any:
+    import gymnasium as gym
+
+    import wrappers  # noqa: F401  (registers the ids in a fresh process)
+
+    return gym.make(env_id, **kwargs)
 
 
 def _training_block(
@@ -37,8 +46,9 @@ def _training_block(
     if partner == "policy":
         env_kwargs["partner"] = wrappers.PolicyPartner.load(str(clone_path(layout, "bc")), deterministic=False)
     vec_env_cls = SubprocVecEnv if subproc else DummyVecEnv
-    env_id = f"rlhg/Overcooked-{layout}-v0"
-    env = make_vec_env(env_id, n_envs=n_envs, seed=seed, env_kwargs=env_kwargs, vec_env_cls=vec_env_cls)
+    # a function of this module, not the id: a subprocess unpickles it by importing wrappers, which registers the ids
+    make = functools.partial(_make_env, f"rlhg/Overcooked-{layout}-v0")
+    env = make_vec_env(make, n_envs=n_envs, seed=seed, env_kwargs=env_kwargs, vec_env_cls=vec_env_cls)
     model = PPO("MlpPolicy", env, seed=seed, verbose=0, **STUDY_PPO)
     steps = 2 * STUDY_PPO["n_steps"] * n_envs
 
