@@ -10,7 +10,6 @@ import json
 from tests.play.test_web import ADMIN, ANSWERS, join, make_client
 from wrappers.partners.keyboard import KeyPartner
 from wrappers.play.guide import guide
-from wrappers.play.server_cli import make_parser
 
 
 def test_reset_clears_the_key_press_count():
@@ -95,9 +94,14 @@ def test_the_thanks_page_has_a_completion_code_kept_with_the_participant_and_the
     assert store.settings()["completion:done-1"] == codes[0]  # kept in the database: the same after a restart
 
 
-def test_the_command_line_sets_the_practice_the_completion_url_and_the_hello_timeout():
-    args = make_parser().parse_args(
-        ["--practice-steps", "0", "--completion-url", "https://x/{participant}", "--hello-timeout", "3"]
-    )
-    assert (args.practice_steps, args.completion_url, args.hello_timeout) == (0, "https://x/{participant}", 3.0)
-    assert make_parser().parse_args([]).practice_steps == 100
+def test_the_command_line_sets_the_practice_the_completion_url_and_the_hello_timeout(monkeypatch):
+    from wrappers.play import server_cli, web
+
+    started = []
+    monkeypatch.setattr(web, "serve", lambda config, data, **_: started.append(config))
+    flags = ["--practice-steps", "0", "--completion-url", "https://x/{participant}", "--hello-timeout", "3"]
+    server_cli.main(["--game", "tag", *flags])
+    config = started[0]
+    assert (config.practice_steps, config.completion_url, config.hello_timeout) == (0, "https://x/{participant}", 3.0)
+    defaults = server_cli.make_parser().parse_args([])
+    assert (defaults.practice_steps, defaults.completion_url, defaults.hello_timeout) == (100, None, 10.0)

@@ -3,9 +3,11 @@
 ``scripts/play_web.py --game tag --agent A.zip --agent B.zip --data study.sqlite`` starts it (FastAPI on
 uvicorn). Each participant's game runs on the server at a fixed rate (:data:`wrappers.play.match.PLAY_RATES`);
 every step the page gets the game's scene (:mod:`wrappers.play.scenes`) and sends the keys it sees. The
-protocol (:mod:`wrappers.play.protocol`): id, consent, the agents in a Latin-square order, N games each, the
-four questions after each agent, thanks. Everything goes to the database (:mod:`wrappers.play.store`):
-each game's steps in a transaction every ``flush_seconds``, each answer in its own.
+protocol (:mod:`wrappers.play.protocol`): id, consent, the instructions (:mod:`wrappers.play.guide`), a practice
+game (status ``practice``, in no analysis), the agents in a Latin-square order, N games each, the four questions
+after each agent, thanks with a completion code (and a link to ``completion_url``). Everything goes to the
+database (:mod:`wrappers.play.store`): each game's steps in a transaction every ``flush_seconds``, each answer in
+its own.
 
 Routes: ``/`` the participant's page; ``POST /api/join``, ``GET /api/state``, ``POST /api/consent``,
 ``POST /api/answers`` (the participant's own session, header ``X-Session-Token``); ``/ws`` the game

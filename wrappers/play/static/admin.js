@@ -25,9 +25,9 @@ async function refresh() {
     table("agents", ["agent", "label", "games", "participants", "human return", "task return", "helped", "enjoyed", "expected", "again"],
       summary.agents.map((a) => [a.agent, a.label, a.games, a.participants, fmt(a.human_return), fmt(a.task_return),
         fmt(a.helped), fmt(a.enjoyed), fmt(a.expected), fmt(a.again)]));
-    table("participants", ["#", "participant", "joined", "consented", "order", "games done", "unfinished", "answered"],
+    table("participants", ["#", "participant", "joined", "consented", "order", "practice", "games done", "unfinished", "answered"],
       summary.participants.map((p) => [p.number, p.participant, p.joined, p.consented || "-", p.order.join(" "),
-        p.games_done, p.games_unfinished, p.answered]));
+        p.practice, p.games_done, p.games_unfinished, p.answered]));
     const blob = await (await get("/api/admin/plot.png")).blob();
     $("plot").src = URL.createObjectURL(blob);
   } catch (error) { $("admin-error").textContent = error.message; $("login").hidden = false; }
