@@ -32,6 +32,27 @@ def test_every_game_has_instructions_with_a_legend_of_its_pieces():
     assert "red disc" in guide("tag", 1, 1, 0)["what"] and "practice" not in guide("tag", 1, 1, 0)["games"]
 
 
+def test_the_legend_shows_the_colours_the_game_draws():
+    from tests.play.conftest import KAZ_AGENT, OVERCOOKED_AGENT, TAG_AGENT
+    from wrappers.play.match import load_agent, open_match
+    from wrappers.play.scenes import scene
+
+    for game, agent in (("tag", TAG_AGENT), ("kaz", KAZ_AGENT), ("overcooked-cramped_room", OVERCOOKED_AGENT)):
+        policy, partner = load_agent(agent), KeyPartner(game)
+        env = open_match(game, policy, partner, max_cycles=200)
+        obs, _ = env.reset(seed=0)
+        legend = {color for color, _ in guide(game, 1, 1, 0)["legend"]}
+        drawn: set[str] = set()
+        partner.press("space")  # KAZ's arrows fly once shot (the zombies come within a few dozen steps)
+        for _ in range(200):
+            drawn |= {shape[5] if shape[0] in "rl" else shape[4] for shape in scene(env.embedded)["shapes"]}
+            obs, _, terminated, truncated, _ = env.step(policy(obs, {}))
+            if legend <= drawn or terminated or truncated:
+                break
+        env.close()
+        assert legend <= drawn, (game, legend - drawn)
+
+
 def play_all(client, token: str) -> list[dict]:
     """Every game of the participant on one connection, answering the questions; returns the messages."""
     messages = []
