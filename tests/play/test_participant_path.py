@@ -9,6 +9,7 @@ import json
 
 from tests.play.test_web import ADMIN, ANSWERS, join, make_client
 from wrappers.partners.keyboard import KeyPartner
+from wrappers.play import report
 from wrappers.play.guide import guide
 
 
@@ -94,6 +95,8 @@ def test_a_practice_game_comes_first_and_counts_in_no_analysis(tmp_path):
     assert summary["participants"][0]["games_unfinished"] == 0 and summary["participants"][0]["practice"] == 1
     assert [r["kind"] for r in rows] == ["practice", "study", "study"]
     assert rows[0]["helped"] == "" and rows[1]["helped"] == "4"  # the practice row carries no answers
+    assert len(report.demonstrations(store).actions) == 24  # the study's two games, not the practice
+    assert len(report.demonstrations(store, practice=True).actions) == 29
 
 
 def test_the_thanks_page_has_a_completion_code_kept_with_the_participant_and_the_completion_url(tmp_path):

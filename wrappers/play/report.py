@@ -148,12 +148,15 @@ def plot_png(store: Store, agents: list[dict[str, Any]]) -> bytes:
     return buffer.getvalue()
 
 
-def demonstrations(store: Store, finished_only: bool = False) -> Demonstrations:
+def demonstrations(store: Store, finished_only: bool = False, practice: bool = False) -> Demonstrations:
     """Every step a participant played, as demonstrations (one session per participant).
 
     :param finished_only: only games played to their end (default: also those left or interrupted)
+    :param practice: also the practice games (default: only the study's games)
     """
     games = sorted(store.table("games"), key=lambda g: g["id"])
+    if not practice:
+        games = [g for g in games if g["block"] >= 0]
     if finished_only:
         games = [g for g in games if g["status"] == DONE]
     parts, sources = [], []
