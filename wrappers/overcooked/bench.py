@@ -74,12 +74,10 @@ def _env_block(layout: str, featurizer: str, partner: str, n_steps: int, seed: i
     """A function stepping a fresh ``rlhg/Overcooked-<layout>-v0`` ``n_steps`` times (built outside the timing)."""
     import gymnasium as gym
 
-    import wrappers
-    from wrappers.overcooked import clone_path
+    import wrappers  # noqa: F401  (registers the ids)
+    from wrappers.overcooked.bench_training import setup_kwargs
 
-    kwargs: dict[str, Any] = {"featurizer": featurizer, "max_cycles": HORIZON}
-    if partner == "policy":  # the clone as the env played it before ClonePartner
-        kwargs["partner"] = wrappers.PolicyPartner.load(str(clone_path(layout, "bc")), deterministic=False)
+    kwargs = {**setup_kwargs(layout, featurizer, partner), "max_cycles": HORIZON}
     env = gym.make(f"rlhg/Overcooked-{layout}-v0", **kwargs)
     actions = np.random.default_rng(seed).integers(6, size=n_steps).tolist()
 

@@ -23,6 +23,18 @@ N_ENVS = 4
 SETUPS = {"before": ("overcooked-ai", "policy"), "default": ("numpy", "clone")}  # name -> (featurizer, partner)
 
 
+def setup_kwargs(layout: str, featurizer: str, partner: str) -> dict[str, Any]:
+    """The env kwargs of a setup: ``featurizer``, and with ``partner="policy"`` the BC clone as the env played it
+    before ``ClonePartner`` (through :class:`wrappers.PolicyPartner`); ``"clone"`` is the env's own default."""
+    kwargs: dict[str, Any] = {"featurizer": featurizer}
+    if partner == "policy":
+        import wrappers
+        from wrappers.overcooked import clone_path
+
+        kwargs["partner"] = wrappers.PolicyPartner.load(str(clone_path(layout, "bc")), deterministic=False)
+    return kwargs
+
+
 def _make_env(env_id: str, **kwargs: Any) -> Any:
     import gymnasium as gym
 
@@ -39,12 +51,7 @@ def _training_block(
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
-    import wrappers
-    from wrappers.overcooked import clone_path
-
-    env_kwargs: dict[str, Any] = {"featurizer": featurizer, "reward_shaping": 1.0}
-    if partner == "policy":
-        env_kwargs["partner"] = wrappers.PolicyPartner.load(str(clone_path(layout, "bc")), deterministic=False)
+    env_kwargs = {**setup_kwargs(layout, featurizer, partner), "reward_shaping": 1.0}
     vec_env_cls = SubprocVecEnv if subproc else DummyVecEnv
     # a function of this module, not the id: a subprocess unpickles it by importing wrappers, which registers the ids
     make = functools.partial(_make_env, f"rlhg/Overcooked-{layout}-v0")
@@ -59,22 +66,33 @@ def _training_block(
     return steps, run
 
 
-def training_rates(layout: str, rounds: int, seed: int) -> dict[str, float]:
-    """Median training steps/s of each setup and the median per-round ratio ``default / before``."""
-    blocks = {name: _training_block(layout, f, p, seed) for name, (f, p) in SETUPS.items()}
-    for _, run in blocks.values():  # warm-up, untimed: the first rollout pays for imports and allocation
+def _interleaved_rates(blocks: dict[str, tuple[int, Callable[[], None]]], rounds: int) -> dict[str, list[float]]:
+    """Each block's steps/s per round, timed in rotating order (the machine's load drifts) after an untimed warm-up
+    (the first rollout pays for imports and allocation); the envs are closed after (subprocesses end there)."""
+    for _, run in blocks.values():
         run()
     rates: dict[str, list[float]] = {name: [] for name in blocks}
     names = list(blocks)
     for r in range(rounds):
-        for name in names[r % 2 :] + names[: r % 2]:
+        for name in names[r % len(names) :] + names[: r % len(names)]:
             steps, run = blocks[name]
             start = time.perf_counter()
             run()
             rates[name].append(steps / (time.perf_counter() - start))
-    ratios = [d / b for d, b in zip(rates["default"], rates["before"], strict=True)]
+    for _, run in blocks.values():
+        run.env.close()  # type: ignore[attr-defined]
+    return rates
+
+
+def _median_ratio(numerators: list[float], denominators: list[float]) -> float:
+    return float(statistics.median(n / d for n, d in zip(numerators, denominators, strict=True)))
+
+
+def training_rates(layout: str, rounds: int, seed: int) -> dict[str, float]:
+    """Median training steps/s of each setup and the median per-round ratio ``default / before``."""
+    rates = _interleaved_rates({name: _training_block(layout, f, p, seed) for name, (f, p) in SETUPS.items()}, rounds)
     row = {f"train_{name}": float(statistics.median(values)) for name, values in rates.items()}
-    row["train_speedup"] = float(statistics.median(ratios))
+    row["train_speedup"] = _median_ratio(rates["default"], rates["before"])
     return row
 
 
@@ -89,20 +107,8 @@ def vec_env_rates(layout: str, rounds: int, seed: int, n_envs: tuple[int, ...] =
         for n in n_envs
         for kind in ("dummy", "subproc")
     }
-    for _, run in blocks.values():
-        run()
-    rates: dict[str, list[float]] = {name: [] for name in blocks}
-    names = list(blocks)
-    for r in range(rounds):
-        for name in names[r % len(names) :] + names[: r % len(names)]:
-            steps, run = blocks[name]
-            start = time.perf_counter()
-            run()
-            rates[name].append(steps / (time.perf_counter() - start))
+    rates = _interleaved_rates(blocks, rounds)
     row = {name: float(statistics.median(values)) for name, values in rates.items()}
     for n in n_envs:
-        ratios = [s / d for s, d in zip(rates[f"subproc_{n}"], rates[f"dummy_{n}"], strict=True)]
-        row[f"subproc_speedup_{n}"] = float(statistics.median(ratios))
-    for _, run in blocks.values():
-        run.env.close()  # type: ignore[attr-defined]  (the subprocesses end here, not with the interpreter)
+        row[f"subproc_speedup_{n}"] = _median_ratio(rates[f"subproc_{n}"], rates[f"dummy_{n}"])
     return row
