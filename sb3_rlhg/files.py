@@ -127,11 +127,6 @@ class ModelZip:
             return spaces.Box(-np.inf, np.inf, shape=shape, dtype=np.dtype(item.get("dtype", "float32")))
         raise ValueError(f"{self.path}: {key} of type {kind} cannot be read safely: expected a Box or Discrete space")
 
-    def constant(self, key: str) -> float | None:
-        """A hyperparameter that is a number or a constant schedule; ``None`` if it is neither (or absent)."""
-        value = self.schedule(key)
-        return value if isinstance(value, float) else None
-
     def schedule(self, key: str) -> float | LinearSchedule | None:
         """
         A hyperparameter that is a number or one of SB3's schedules (``learning_rate``, ``clip_range``, ...), rebuilt

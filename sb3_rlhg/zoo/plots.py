@@ -43,8 +43,13 @@ def run_label(run: pathlib.Path) -> str:
     return f"{run.parent.name} {run.name.rsplit('_', 1)[0]}"
 
 
-#: The partner of ``wrappers.SingleAIEnv`` (and of the team games) when ``env_kwargs`` names none
-DEFAULT_PARTNER = "expert"
+def default_partner() -> str:
+    """The partner ``wrappers.SingleAIEnv`` (and the team games) play with when ``env_kwargs`` names none."""
+    import inspect
+
+    from wrappers import SingleAIEnv  # imported here: the module's other readers of runs need no games
+
+    return str(inspect.signature(SingleAIEnv).parameters["partner"].default)
 
 
 class _SavedConfigLoader(yaml.SafeLoader):
@@ -94,7 +99,7 @@ def run_partner(run: pathlib.Path) -> str | None:
     env_kwargs = run_env_kwargs(run)
     if env_kwargs is None:
         return None
-    partner = env_kwargs.get("partner", DEFAULT_PARTNER)
+    partner = env_kwargs["partner"] if "partner" in env_kwargs else default_partner()
     if isinstance(partner, str) and (partner.endswith(".zip") or "/" in partner):
         return "/".join(pathlib.PurePath(partner).parts[-2:])
     return str(partner)
