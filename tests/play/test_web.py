@@ -15,7 +15,7 @@ from tests.play.conftest import KAZ_AGENT, OVERCOOKED_AGENT, TAG_AGENT
 from wrappers.demos.recording import load_demonstrations
 from wrappers.partners.keyboard import KEY_MAPS, OVERCOOKED_INTERACT
 from wrappers.partners.scripted import MPE_LEFT, MPE_NOOP, MPE_RIGHT, MPE_UP
-from wrappers.play import protocol, report
+from wrappers.play import protocol, report, web
 from wrappers.play.session import QUESTIONS
 from wrappers.play.store import ITEMS, Store
 from wrappers.play.web import StudyConfig, create_app
@@ -287,7 +287,7 @@ def test_one_participant_cannot_play_in_two_windows_at_once(tmp_path):
             assert first.receive_json()["type"] == "frame"
 
 
-def test_a_recurrent_agent_plays_with_its_lstm_state_carried_through_the_game(tmp_path):
+def test_a_recurrent_agent_plays_with_its_lstm_state_carried_through_the_game(tmp_path, monkeypatch):
     import gymnasium as gym
     import torch as th
     from sb3_contrib import RecurrentPPO
@@ -299,6 +299,8 @@ def test_a_recurrent_agent_plays_with_its_lstm_state_carried_through_the_game(tm
         for parameter in model.policy.parameters():
             parameter.mul_(4.0)
     model.save(tmp_path / "lstm.zip")
+    # fixed game seeds (the study's salt is random): in some games the argmax actions happen not to depend on the state
+    monkeypatch.setattr(web.secrets, "token_hex", lambda n: "5a" * n)
     client, store = make_client(tmp_path, agents=[tmp_path / "lstm.zip"], labels=["lstm"], games_per_agent=2)
     with client:
         token, _ = join(client, "p-1")
