@@ -67,7 +67,7 @@ def seat_marker(embedded: Any) -> tuple[float, float, float] | None:
             return None
         return float(player.rect.centerx), float(player.rect.centery), 26.0
     if name == "overcooked":
-        x, y = raw.state_.players[_overcooked_index(seat)].position
+        x, y = raw.state_.players[_overcooked_index(seat) ^ int(raw.swapped)].position
         return (x + 0.5) * _CELL, (y + 0.5) * _CELL, _CELL * 0.45
     to_px, zoom = _mpe_view(raw)
     entity = next(e for e in raw.world.entities if e.name == seat)

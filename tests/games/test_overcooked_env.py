@@ -233,3 +233,47 @@ def test_human_data_gridworld_is_the_package_class():
     env = OvercookedParallelEnv("random0")
     assert isinstance(env.mdp, HumanDataGridworld) and isinstance(env.mdp, OvercookedGridworld)
     assert env.mdp.terrain_mtx[0] == list("XXXPX")
+
+
+def test_random_seats_swap_the_cooks_per_episode_and_keep_everything_in_seat_order():
+    """With ``random_seats`` a swapped episode is the unswapped game with the seats' roles exchanged: each seat sees,
+    scores and is scored as the other cook; the draws are seeded and both outcomes occur."""
+    swapping = OvercookedParallelEnv("asymmetric_advantages", random_seats=True, horizon=40, reward_shaping=1.0)
+    plain = OvercookedParallelEnv("asymmetric_advantages", horizon=40, reward_shaping=1.0)
+    draws = []
+    for episode in range(8):
+        obs, _ = swapping.reset(seed=episode)
+        ref, _ = plain.reset()
+        draws.append(swapping.swapped)
+        mirror = {"player_0": "player_1", "player_1": "player_0"} if swapping.swapped else {s: s for s in ref}
+        rng = np.random.default_rng(episode)
+        while swapping.agents:
+            for seat in obs:
+                np.testing.assert_array_equal(obs[seat], ref[mirror[seat]])
+            actions = {seat: int(rng.integers(6)) for seat in swapping.agents}
+            obs, reward, _, _, infos = swapping.step(actions)
+            ref, ref_reward, _, _, ref_infos = plain.step({mirror[s]: a for s, a in actions.items()})
+            assert reward == {mirror[s]: r for s, r in ref_reward.items()}
+            for seat in obs:
+                assert infos[seat] == ref_infos[mirror[seat]]
+                for name, flags in swapping.last_events.items():
+                    assert flags[int(seat[-1])] == plain.last_events[name][int(mirror[seat][-1])]
+    again = OvercookedParallelEnv("asymmetric_advantages", random_seats=True)
+    assert [again.reset(seed=episode) and again.swapped for episode in range(8)] == draws  # seeded
+    assert True in draws and False in draws
+    assert plain.swapped is False
+
+
+def test_random_seats_reach_the_gym_view_and_its_human_goals():
+    env = gym.make("rlhg/Overcooked-random0-v0", partner="bc", random_seats=True, max_cycles=20)
+    env.reset(seed=0)
+    raw = env.unwrapped.embedded.game.env
+    seen = set()
+    for episode in range(6):
+        env.reset(seed=episode)
+        seen.add(raw.swapped)
+        truncated = False
+        while not truncated:
+            _, _, _, truncated, info = env.step(env.action_space.sample())
+            assert info["human_reward"].shape == (2,)
+    assert seen == {True, False}

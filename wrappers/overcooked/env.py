@@ -264,6 +264,11 @@ class OvercookedParallelEnv(ParallelEnv):
         a clone or an agent plays the same with either; ``"overcooked-ai"`` is there to check a new layout
         against (:func:`~wrappers.overcooked.features.check_featurizer`). On a grid the tables cannot describe,
         ``"numpy"`` falls back to the package's functions with a warning naming the layout.
+    :param random_seats: at each reset, swap with probability 1/2 which of the layout's two cooks each seat plays
+        (its start cell and its index in the package's state), as overcooked-ai's gym env draws its agent's index
+        per episode, which Carroll et al. 2019 trained their PPO agents in; so one agent learns both seats. The
+        draw is seeded by ``reset(seed=...)``; :attr:`swapped` tells the episode's. Observations, events, infos and
+        rewards stay in seat order.
     :param render_mode: ``None``, ``"ansi"`` (``render`` returns the package's ``state_string``) or
         ``"human"`` (``render`` prints it)
     """
@@ -283,6 +288,7 @@ class OvercookedParallelEnv(ParallelEnv):
         reward_shaping: float = 0.0,
         counter_goals: bool = False,
         featurizer: str = "numpy",
+        random_seats: bool = False,
         render_mode: str | None = None,
     ) -> None:
         check_layout(layout)
@@ -318,6 +324,10 @@ class OvercookedParallelEnv(ParallelEnv):
         self._action_space = spaces.Discrete(len(Action.ALL_ACTIONS))
         self.state_: Any = None
         self.last_events: dict[str, list[bool]] = {}
+        self.random_seats = bool(random_seats)
+        #: whether ``player_0`` plays the package's player 1 this episode (only with ``random_seats``)
+        self.swapped = False
+        self._seat_rng = np.random.default_rng()
 
     @staticmethod
     def mdp_cook_time() -> int:
@@ -341,16 +351,21 @@ class OvercookedParallelEnv(ParallelEnv):
             per_player = self.featurizer.featurize(state)
         else:
             per_player = self.featurizer.lossless(state, self.horizon)
+        if self.swapped:
+            per_player = per_player[::-1]
         return {seat: np.asarray(obs, dtype=np.float32) for seat, obs in zip(self.possible_agents, per_player, strict=True)}
 
     def reset(self, seed: int | None = None, options: dict | None = None) -> tuple[dict[str, np.ndarray], dict[str, dict]]:
         """Start from the layout's start state (the game is deterministic: ``seed`` changes nothing).
 
-        :param seed: unused (accepted for the PettingZoo API)
+        :param seed: seeds the seats' draw of ``random_seats`` (the game itself is deterministic)
         :param options: ``{"state": OvercookedState}`` starts from that state instead
         :return: observations and infos
         """
         start = (options or {}).get("state")
+        if seed is not None:
+            self._seat_rng = np.random.default_rng(seed)
+        self.swapped = self.random_seats and bool(self._seat_rng.integers(2))
         self.state_ = (start if start is not None else self.mdp.get_standard_start_state()).deepcopy()
         self.agents = list(self.possible_agents)
         self.last_events = {}
@@ -377,8 +392,13 @@ class OvercookedParallelEnv(ParallelEnv):
             if index != a or not 0 <= index < self._action_space.n:
                 raise ValueError(f"Action {a!r} of {seat} is not an Overcooked action: expected an integer in 0..5")
             joint.append(Action.INDEX_TO_ACTION[index])
+        if self.swapped:
+            joint.reverse()
         self.state_, info = self.mdp.get_state_transition(self.state_, joint)
         self.last_events = info["event_infos"]
+        if self.swapped:  # the package's lists are per cook: put them in seat order
+            self.last_events = {name: flags[::-1] for name, flags in self.last_events.items()}
+            info = {**info, **{key: info[key][::-1] for key in ("sparse_reward_by_agent", "shaped_reward_by_agent")}}
         soups = sum(self.last_events["soup_delivery"])
         shaped = sum(info["shaped_reward_by_agent"])
         reward = float(soups + self.reward_shaping * shaped / MDP_SOUP_VALUE)

@@ -106,6 +106,9 @@ class OvercookedGame(Game):
         et al.'s 2019 BC agents did (:class:`~wrappers.overcooked.partner.ClonePartner`'s ``stuck_time``: when
         their position and orientation have not changed over this many steps, their last actions are left out
         of their distribution); 0 turns it off. Partner objects passed in are used as they are.
+    :param random_seats: each episode, swap with probability 1/2 which of the layout's cooks each seat plays, as
+        Carroll et al. 2019 trained PPO (see :class:`wrappers.overcooked.env.OvercookedParallelEnv`): the AI and
+        the human then learn and play both start cells and roles
     :param env: an already built :class:`wrappers.overcooked.env.OvercookedParallelEnv` to use
     :param render_mode: ``None`` or ``"ansi"``
     """
@@ -123,6 +126,7 @@ class OvercookedGame(Game):
         counter_goals: bool = False,
         featurizer: str = "numpy",
         partner_stuck_time: int = UNSTUCK_TIME,
+        random_seats: bool = False,
         env: ParallelEnv | None = None,
         render_mode: str | None = None,
     ) -> None:
@@ -133,6 +137,7 @@ class OvercookedGame(Game):
         # kept out of settings: they describe what a clone was trained on, and both featurizers agree
         self.featurizer = featurizer
         self.partner_stuck_time = int(partner_stuck_time)
+        self.random_seats = bool(random_seats)
         self.settings = {
             "layout": layout,
             "observation": observation,
@@ -146,7 +151,11 @@ class OvercookedGame(Game):
         from wrappers.overcooked.env import OvercookedParallelEnv  # imports overcooked-ai
 
         return OvercookedParallelEnv(
-            horizon=self.max_cycles, render_mode=self.render_mode, featurizer=self.featurizer, **self.settings
+            horizon=self.max_cycles,
+            render_mode=self.render_mode,
+            featurizer=self.featurizer,
+            random_seats=self.random_seats,
+            **self.settings,
         )
 
     @property

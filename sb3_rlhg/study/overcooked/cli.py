@@ -1,14 +1,19 @@
 """The Overcooked benchmark against Carroll et al. 2019: BC+H_proxy on the five layouts, as 2019 played it and with each
-difference switched, and human+human from the trials.
+difference switched; PPO_BC, PPO_SP and PPO_Hp trained and scored with H_proxy; human+human from the trials.
 
     .venv/bin/python scripts/overcooked_benchmark.py --list
     .venv/bin/python scripts/overcooked_benchmark.py                       # every job not yet done
     .venv/bin/python scripts/overcooked_benchmark.py --variant no_unstuck --layout random0
     .venv/bin/python scripts/overcooked_benchmark.py --page-only           # rewrite the page from the JSON
+    .venv/bin/python scripts/overcooked_benchmark.py --methods ppo_bc --seeds 0 1 2 --layout random0
+    .venv/bin/python scripts/overcooked_benchmark.py --list | grep "^training.to do" | cut -f3 | xargs -P2 -d"\n" -I{} sh -c {}
+    .venv/bin/python scripts/overcooked_benchmark.py --methods ppo_bc --commit-pi0  # seed 0's PPO_BC as each pi_0
 
 A job is one variant on one layout: ``--games`` games with BC as player 0 and as many with BC as player 1. Each
 finished job is written to ``--out`` at once (atomically), with its games' rewards, and is not played again (a
-killed run resumes; ``--force`` replays). The variant ``as_2019`` fills the JSON's ``layouts``
+killed run resumes; ``--force`` replays). The PPO jobs (:mod:`sb3_rlhg.study.overcooked.training`) train into
+``--train-out`` and keep their finished runs the same way; ``--backend ray`` runs them as Ray tasks. The variant
+``as_2019`` fills the JSON's ``layouts``
 (``layouts.<layout>.bc+h_proxy.seat0|seat1 = {"mean", "ci", "seeds", "games"}``); every variant is kept under
 ``variants``. The page (``--page``) shows 2019's cell, ours and the ratio with its 95 % CI for every cell.
 """
@@ -16,6 +21,7 @@ killed run resumes; ``--force`` replays). The variant ``as_2019`` fills the JSON
 from __future__ import annotations
 
 import argparse
+import shlex
 import subprocess
 import time
 from pathlib import Path
@@ -23,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from sb3_rlhg.study.overcooked import pairings, reference
+from sb3_rlhg.study.overcooked import pairings, reference, training
 
 LAYOUTS = tuple(reference.OLD_NAMES)
 HEADLINE = "as_2019"
@@ -105,8 +111,12 @@ def human_entry(layout: str) -> dict[str, Any]:
 
 
 def finish(results: dict[str, Any]) -> dict[str, Any]:
-    """Fill the derived parts: ``layouts`` (the headline) and ``seed_spread``."""
+    """Fill the derived parts: ``layouts`` (the headline, with the PPO cells of ``ppo``) and ``seed_spread``."""
     results["layouts"] = headline(results)
+    for layout, cells in results.get("ppo", {}).get("layouts", {}).items():
+        results["layouts"].setdefault(layout, {}).update(
+            {pairing: {seat: _strip(c) for seat, c in seats.items()} for pairing, seats in cells.items()}
+        )
     spread = seed_spread(results)
     if spread:
         results["seed_spread"] = spread
@@ -192,6 +202,15 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     parser.add_argument("--force", action="store_true", help="replay finished jobs")
     parser.add_argument("--page-only", action="store_true", help="rewrite the page from --out and exit")
     parser.add_argument("--merge", nargs="+", type=Path, default=[], help="take the finished jobs of these results files")
+    parser.add_argument(
+        "--methods", nargs="*", default=list(training.METHODS), help=f"PPO methods ({', '.join(training.METHODS)})"
+    )
+    parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2], help="PPO training seeds")
+    parser.add_argument("--steps", type=int, default=None, help="PPO training steps (default: each method's)")
+    parser.add_argument("--train-out", type=Path, default=Path("runs/overcooked_benchmark"), help="the PPO runs' folder")
+    parser.add_argument("--commit-pi0", action="store_true", help="commit seed 0's PPO_BC of each layout as its pi_0")
+    parser.add_argument("--backend", choices=("local", "ray"), default="local", help="run the PPO jobs here or on Ray")
+    parser.add_argument("--ray-address", default=None, help="a running Ray cluster ('auto'); default: a local one")
     args = parser.parse_args(argv)
 
     variants = dict(VARIANTS)
@@ -227,9 +246,21 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         merge(results, load_results(other))
     if args.merge:
         write_json_atomic(args.out, finish(results))
+    unknown_methods = [m for m in args.methods if m not in training.METHODS]
+    if unknown_methods:
+        parser.error(f"unknown method(s) {unknown_methods}: expected some of {list(training.METHODS)}")
+    train_jobs = [
+        training.TrainJob(method, layout, seed, args.steps or training.METHODS[method]["steps"], games=args.games)
+        for method in args.methods
+        for layout in layouts
+        for seed in args.seeds
+    ]
     if args.list:
         for variant, layout in jobs(variants, chosen, layouts):
             print(f"{variant:<16} {layout:<22} {'done' if done(results, variant, layout) else 'to do'}")
+        for job in train_jobs:
+            state = "done" if (job.folder(args.train_out) / training.EVALUATION).is_file() else "to do"
+            print(f"training\t{state}\t{shlex.join(training.command(job, args.train_out))}")
         return results
     if not args.page_only:
         import torch as th
@@ -261,7 +292,19 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
                 f"in {entry['wall_seconds']:.0f} s; {entry['load']}",
                 flush=True,
             )
-        write_json_atomic(args.out, finish(results))
+        training.run_jobs(train_jobs, args.train_out, args.backend, args.ray_address)
+    if args.commit_pi0:
+        for layout in layouts:
+            print(f"[{layout}] pi_0 committed: {training.commit_pi0(layout, args.train_out)['plateau']}")
+    cells, costs = training.collect(train_jobs, args.train_out)
+    if cells:
+        results = {**results, **{k: v for k, v in load_results(args.out).items() if k == "variants"}}
+        ppo = results.setdefault("ppo", {"layouts": {}, "training": {}})
+        for layout, by_pairing in cells.items():
+            ppo["layouts"].setdefault(layout, {}).update(by_pairing)
+        for method, by_layout in costs.items():
+            ppo["training"].setdefault(method, {}).update(by_layout)
+    write_json_atomic(args.out, finish(results))
     write_page(results, args.page)
     print(f"-> {args.out}, {args.page}")
     return results

@@ -1,0 +1,351 @@
+"""The Overcooked benchmark's PPO agents: trained as Carroll et al. 2019 trained theirs, scored with H_proxy as they were.
+
+A :class:`TrainJob` is one zoo CLI run of PPO on one layout and seed (``zoo_configs/overcooked/ppo.yml``: one agent
+for both seats, the seats swapping cooks at random each episode; the actor starts from the layout's BC clone), with
+periodic evaluations for the plateau criterion of ``scripts/pretrain_pi0.py`` (:func:`sb3_rlhg.study.pretrain.plateau`).
+Methods (:data:`METHODS`): ``ppo_bc`` (the partner is BC, cloned from the train trials), ``ppo_hp`` (the partner is
+H_proxy itself, cloned from the test trials: 2019's ceiling) and ``ppo_sp`` (self-play: both seats are the learner,
+through this project's SuperSuit path, :func:`wrappers.vec.make_vec_env`; from scratch, as 2019; the same
+hyperparameters, its 8 slots being 4 games of 2 seats; its curve is self-play's soups, 16 games per evaluation).
+:func:`evaluate` plays the final agent, sampling, with H_proxy (sampling, unblocking when stuck): ``games`` games with
+the agent as player 0, as many as player 1.
+
+A finished run folder holds ``run.json`` (the job, the command, the wall time, the machine, the curve and its
+plateau check) and ``eval_h_proxy.json``; a killed run is started again, finished ones are kept.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import pathlib
+import shutil
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from sb3_rlhg.files import write_json_atomic
+from sb3_rlhg.study.machine import machine
+from sb3_rlhg.study.runs import ROOT
+
+#: the benchmark's zoo hyperparameters, one entry per layout
+CONFIG = ROOT / "zoo_configs" / "overcooked" / "ppo.yml"
+#: method -> the env kwargs that replace the YAML's (the training partner), its training steps (over all envs or
+#: slots), the pairing it fills in the table
+METHODS = {
+    "ppo_bc": {
+        "env_kwargs": {"partner": "bc", "reward_shaping": 1.0, "random_seats": True},
+        "steps": 600_000,
+        "pairing": "ppo_bc+h_proxy",
+    },
+    "ppo_hp": {
+        "env_kwargs": {"partner": "h_proxy", "reward_shaping": 1.0, "random_seats": True},
+        "steps": 600_000,
+        "pairing": "ppo_hp+h_proxy",
+    },
+    "ppo_sp": {"env_kwargs": {"reward_shaping": 1.0}, "steps": 1_500_000, "pairing": "ppo_sp+h_proxy"},
+}
+RUN_RECORD = "run.json"
+EVALUATION = "eval_h_proxy.json"
+
+
+@dataclass(frozen=True)
+class TrainJob:
+    """One PPO run of the benchmark.
+
+    :param method: a key of :data:`METHODS`
+    :param layout: the layout, as the env ids name it
+    :param seed: the training seed
+    :param steps: training steps (over all envs)
+    :param eval_freq: steps between the evaluations of the plateau curve (over all envs)
+    :param eval_episodes: episodes per evaluation (with the training partner, sampling)
+    :param games: games per seat with H_proxy for the table
+    """
+
+    method: str
+    layout: str
+    seed: int
+    steps: int = 600_000
+    eval_freq: int = 50_000
+    eval_episodes: int = 16
+    games: int = 100
+
+    def __post_init__(self) -> None:
+        if self.method not in METHODS:
+            raise ValueError(f"Unknown benchmark method {self.method!r}: expected one of {list(METHODS)}")
+
+    @property
+    def env_id(self) -> str:
+        return f"rlhg/Overcooked-{self.layout}-v0"
+
+    def folder(self, out: pathlib.Path) -> pathlib.Path:
+        return pathlib.Path(out, self.method, self.layout, f"seed{self.seed}")
+
+    def zoo_command(self, out: pathlib.Path) -> list[str]:
+        """The zoo CLI command that trains this run into its folder."""
+        cmd = [sys.executable, "-m", "sb3_rlhg.train", "--algo", "ppo", "--env", self.env_id, "-conf", str(CONFIG)]
+        cmd += ["-n", str(self.steps), "-f", str(self.folder(out)), "--seed", str(self.seed), "--num-threads", "1"]
+        cmd += ["--eval-freq", str(self.eval_freq), "--eval-episodes", str(self.eval_episodes), "--n-eval-envs", "4"]
+        kwargs = METHODS[self.method]["env_kwargs"]
+        return cmd + ["--env-kwargs", *[f"{k}:{v!r}" for k, v in kwargs.items()]]
+
+    def to_json(self) -> str:
+        return json.dumps(dataclasses.asdict(self), separators=(",", ":"))
+
+    @classmethod
+    def from_json(cls, text: str) -> TrainJob:
+        return cls(**json.loads(text))
+
+
+def model_path(job: TrainJob, out: pathlib.Path) -> pathlib.Path:
+    if job.method == "ppo_sp":
+        return job.folder(out) / "model.zip"
+    name = job.env_id.replace("/", "-")
+    return job.folder(out) / "ppo" / f"{name}_1" / f"{name}.zip"
+
+
+def curve(job: TrainJob, out: pathlib.Path) -> dict:
+    """The run's evaluation curve (mean task return and its standard error per evaluation) and its plateau check
+    (None under the 8 evaluations it needs, as in smoke runs)."""
+    from sb3_rlhg.study.pretrain import plateau
+
+    evaluations = np.load(model_path(job, out).parent / "evaluations.npz")
+    timesteps, results = evaluations["timesteps"], evaluations["results"]
+    mean, sem = results.mean(axis=1), results.std(axis=1) / np.sqrt(results.shape[1])
+    return {
+        "timesteps": timesteps.tolist(),
+        "task_mean": mean.tolist(),
+        "task_sem": sem.tolist(),
+        "plateau": plateau(timesteps, mean) if len(mean) >= 8 else None,
+    }
+
+
+def train(job: TrainJob, out: pathlib.Path) -> dict:
+    """Train ``job`` unless its ``run.json`` is there (a folder without one is cleared first); its record."""
+    folder = job.folder(out)
+    if (folder / RUN_RECORD).is_file():
+        return json.loads((folder / RUN_RECORD).read_text())
+    if folder.exists():  # killed half-way: start again from nothing
+        shutil.rmtree(folder)
+    folder.mkdir(parents=True)
+    start = time.time()
+    if job.method == "ppo_sp":
+        cmd = None
+        print(f"[{time.strftime('%H:%M:%S')}] {job.method} {job.layout} seed {job.seed}: self-play", flush=True)
+        train_self_play(job, out)
+    else:
+        cmd = job.zoo_command(out)
+        print(f"[{time.strftime('%H:%M:%S')}] {job.method} {job.layout} seed {job.seed}: {' '.join(cmd[1:])}", flush=True)
+        with open(folder / "train.log", "w") as log:
+            result = subprocess.run(cmd, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT)
+        if result.returncode != 0:
+            raise RuntimeError(f"run {folder} failed (exit {result.returncode}); see {folder / 'train.log'}")
+    record = {"job": dataclasses.asdict(job), "command": cmd, "seconds": round(time.time() - start), "machine": machine()}
+    record.update(model=str(model_path(job, out).relative_to(folder)), curve=curve(job, out))
+    write_json_atomic(folder / RUN_RECORD, record)
+    return record
+
+
+def self_play_hyperparameters(layout: str) -> tuple[dict, int]:
+    """PPO's arguments for self-play and its number of slots: the layout's entry of :data:`CONFIG` without what only
+    the zoo's single-agent runs use (the env, the BC start, the evaluation mode), and its ``n_envs``."""
+    from sb3_rlhg.experiment import zoo_entry
+
+    entry = zoo_entry(CONFIG, f"rlhg/Overcooked-{layout}-v0")
+    dropped = ("n_envs", "n_timesteps", "env_kwargs", "init_policy_from", "eval_deterministic", "policy")
+    return {key: value for key, value in entry.items() if key not in dropped}, entry["n_envs"]
+
+
+def self_play_games(policy: object, layout: str, games: int, seed: int) -> np.ndarray:
+    """``games`` games of ``policy`` (sampling) with itself; the team's reward per game (20 a soup)."""
+    from sb3_rlhg.study.overcooked.pairings import play_games
+    from wrappers.partners.policy import PolicyPartner
+
+    players = (PolicyPartner(policy, deterministic=False), PolicyPartner(policy, deterministic=False))
+    return play_games(layout, players, games, seed)
+
+
+def train_self_play(job: TrainJob, out: pathlib.Path) -> None:
+    """PPO_SP: SB3's PPO on :func:`wrappers.vec.make_vec_env` over the layout's two-seat env (one slot per seat and
+    game, parameters shared), evaluated every ``eval_freq`` steps by ``eval_episodes`` games of self-play."""
+    import torch as th
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.callbacks import BaseCallback, EveryNTimesteps
+
+    from wrappers.overcooked.env import OvercookedParallelEnv
+    from wrappers.vec import make_vec_env
+
+    th.set_num_threads(1)
+    folder = job.folder(out)
+    params, slots = self_play_hyperparameters(job.layout)
+    env_kwargs = {"layout": job.layout, **METHODS["ppo_sp"]["env_kwargs"]}
+    env = make_vec_env(OvercookedParallelEnv, n_envs=slots // 2, seed=job.seed, env_kwargs=env_kwargs)
+    model = PPO("MlpPolicy", env, seed=job.seed, device="cpu", verbose=0, **params)
+    timesteps, results = [], []
+
+    class Evaluate(BaseCallback):
+        def _on_step(self) -> bool:
+            seed = 50_000 + 1_000 * len(timesteps) + job.seed
+            results.append(self_play_games(model.policy, job.layout, job.eval_episodes, seed) / 20.0)
+            timesteps.append(model.num_timesteps)
+            model.policy.set_training_mode(False)  # as SB3 leaves it between updates
+            return True
+
+    model.learn(job.steps, callback=EveryNTimesteps(job.eval_freq, Evaluate()))
+    model.save(folder / "model.zip")
+    np.savez(folder / "evaluations.npz", timesteps=np.array(timesteps), results=np.array(results))
+    env.close()
+
+
+def evaluate(job: TrainJob, out: pathlib.Path) -> dict:
+    """The trained agent (sampling) with H_proxy (sampling, unblocking when stuck), ``job.games`` games per seat on
+    fresh seeds (``10_000 + seed``; seat 1 from ``+ 10**6``), written to ``eval_h_proxy.json``; read if it is there."""
+    from sb3_rlhg.study.overcooked.pairings import load_clone, play_games
+    from wrappers.overcooked.partner import ClonePartner
+
+    path = job.folder(out) / EVALUATION
+    if path.is_file():
+        return json.loads(path.read_text())
+    start = time.time()
+    model = job.folder(out) / json.loads((job.folder(out) / RUN_RECORD).read_text())["model"]
+    agent = ClonePartner.load(str(model), deterministic=False)  # 2019's PPO agents sampled and never unblocked
+    h_proxy = load_clone(job.layout, "h_proxy", stuck_time=3)
+    seed = 10_000 + job.seed
+    entry = {
+        "seat0": play_games(job.layout, (agent, h_proxy), job.games, seed).tolist(),
+        "seat1": play_games(job.layout, (h_proxy, agent), job.games, seed + 10**6).tolist(),
+    }
+    entry["seconds"] = round(time.time() - start, 1)
+    write_json_atomic(path, entry)
+    return entry
+
+
+def collect(jobs: list[TrainJob], out: pathlib.Path) -> tuple[dict, dict]:
+    """The finished and evaluated jobs as the results' cells and costs.
+
+    :return: ``layouts.<layout>.<pairing>.seat0|seat1`` = ``{"mean", "ci", "seeds", "games", "ratio", "per_seed"}``
+        (the mean over seeds of each seed's mean, a hierarchical bootstrap CI over seeds and games, the ratio to
+        2019's cell) and ``training.<method>.<layout>`` = per seed its steps, train and evaluation seconds, plateau
+    """
+    from sb3_rlhg.study.overcooked import reference
+    from sb3_rlhg.study.overcooked.pairings import seeds_ratio_ci
+
+    rewards: dict = {}
+    training: dict = {}
+    for job in jobs:
+        folder = job.folder(out)
+        if not (folder / RUN_RECORD).is_file() or not (folder / EVALUATION).is_file():
+            continue
+        record, played = json.loads((folder / RUN_RECORD).read_text()), json.loads((folder / EVALUATION).read_text())
+        pairing = METHODS[job.method]["pairing"]
+        for seat in ("seat0", "seat1"):
+            rewards.setdefault(job.layout, {}).setdefault(pairing, {}).setdefault(seat, {})[job.seed] = played[seat]
+        plateau = record["curve"]["plateau"] or {}
+        training.setdefault(job.method, {}).setdefault(job.layout, {})[f"seed{job.seed}"] = {
+            "steps": job.steps,
+            "train_seconds": record["seconds"],
+            "eval_seconds": played["seconds"],
+            "plateaued": plateau.get("plateaued"),
+            "relative_gain": plateau.get("relative_gain"),
+            "final_curve_mean": record["curve"]["task_mean"][-1],
+            "load": record["machine"].get("load_average"),
+        }
+    layouts: dict = {}
+    for layout, by_pairing in rewards.items():
+        for pairing, by_seat in by_pairing.items():
+            for seat, by_seed in by_seat.items():
+                per_seed = [np.asarray(by_seed[k], dtype=float) for k in sorted(by_seed)]
+                summary = seeds_ratio_ci(per_seed, reference.reference_cell(layout, pairing, seat))
+                cell = {
+                    **summary,
+                    "games": len(per_seed[0]),
+                    "per_seed": {f"seed{k}": float(np.mean(by_seed[k])) for k in sorted(by_seed)},
+                }
+                layouts.setdefault(layout, {}).setdefault(pairing, {})[seat] = cell
+    return layouts, training
+
+
+def commit_pi0(layout: str, out: pathlib.Path, seed: int = 0, force: bool = False) -> dict:
+    """Commit the ``ppo_bc`` agent of ``layout`` and ``seed`` as the layout's pi_0 (``zoo_configs/pretrained``), with
+    its curve and plateau check in the JSON beside it, if its curve plateaued (or ``force``)."""
+    from sb3_rlhg.files import atomic_open
+    from sb3_rlhg.study.pretrain import plot_curve
+    from sb3_rlhg.study.publish import IMAGES, RESULTS_PAGES
+    from sb3_rlhg.study.runs import PRETRAINED_DIR
+
+    job = TrainJob("ppo_bc", layout, seed)
+    folder = job.folder(out)
+    record = json.loads((folder / RUN_RECORD).read_text())
+    check = record["curve"]["plateau"]
+    if not (check and check["plateaued"]) and not force:
+        raise RuntimeError(f"{layout}'s PPO_BC (seed {seed}) has not plateaued ({check}): train longer or force")
+    curve_data = {key: record["curve"][key] for key in ("timesteps", "task_mean", "task_sem")}
+    sidecar = {
+        "game": f"Overcooked-{layout}",
+        "env": job.env_id,
+        "algo": "ppo",
+        "seed": seed,
+        "steps": curve_data["timesteps"][-1],
+        "trained_by": "scripts/overcooked_benchmark.py (ppo_bc: PPO with the BC clone, both seats, zoo_configs/overcooked)",
+        "env_kwargs": METHODS["ppo_bc"]["env_kwargs"],
+        "train_seconds": record["seconds"],
+        "plateau": check,
+        "curve": curve_data,
+    }
+    label = f"Overcooked-{layout}"
+    mean, sem = np.array(curve_data["task_mean"]), np.array(curve_data["task_sem"])
+    plot_curve(
+        np.array(curve_data["timesteps"]),
+        mean,
+        sem,
+        check,
+        ROOT / RESULTS_PAGES / IMAGES / f"pi0_{label}.png",
+        f"{label} PPO_BC pi_0",
+    )
+    target = PRETRAINED_DIR / f"{job.env_id.replace('/', '-')}.zip"
+    with atomic_open(target, "wb") as file:  # a reader never sees half a zip
+        file.write((folder / record["model"]).read_bytes())
+    write_json_atomic(target.with_suffix(".json"), sidecar)
+    return sidecar
+
+
+def run_job(job: TrainJob, out: pathlib.Path) -> None:
+    """Train the job's run unless it is done, then evaluate it with H_proxy unless that is done."""
+    train(job, out)
+    evaluate(job, out)
+
+
+def command(job: TrainJob, out: pathlib.Path) -> list[str]:
+    """One resumable shell command for ``job`` (training, then its evaluation with H_proxy)."""
+    return [sys.executable, "-m", "sb3_rlhg.study.overcooked.training", job.to_json(), "--out", str(out)]
+
+
+def run_jobs(jobs: list[TrainJob], out: pathlib.Path, backend: str = "local", address: str | None = None) -> None:
+    """Run ``jobs`` here one after the other, or as Ray tasks of one CPU each (``address``: a running cluster)."""
+    if backend == "local":
+        for job in jobs:
+            run_job(job, out)
+        return
+    import ray
+
+    if not ray.is_initialized():
+        ray.init(address=address, include_dashboard=False, log_to_driver=False)
+    task = ray.remote(num_cpus=1, max_retries=0)(run_job)
+    ray.get([task.remote(job, pathlib.Path(out).resolve()) for job in jobs])
+
+
+def main(argv: list[str] | None = None) -> None:
+    import argparse
+
+    parser = argparse.ArgumentParser(description="Run one benchmark PPO job (as --train --list prints it).")
+    parser.add_argument("job", help="the job as JSON")
+    parser.add_argument("--out", type=pathlib.Path, required=True)
+    args = parser.parse_args(argv)
+    run_job(TrainJob.from_json(args.job), args.out)
+
+
+if __name__ == "__main__":
+    main()
