@@ -125,6 +125,135 @@ def seed_table(results: dict[str, Any]) -> list[str]:
     return [*rows, "", f"Within 15 % over seeds: {hits} of {len(spread)} layouts measured.", ""]
 
 
+#: pairing -> (its name on the page, the target: ``(low, high)`` bounds on the ratio of the mean of the seats)
+PPO_PAIRINGS = {
+    "ppo_bc+h_proxy": ("PPO_BC+H_proxy", (0.9, None)),
+    "ppo_sp+h_proxy": ("PPO_SP+H_proxy", (0.8, 1.2)),
+    "ppo_hp+h_proxy": ("PPO_Hp+H_proxy (ceiling)", (None, None)),
+}
+CURVES_IMAGE = "images/overcooked_ppo_curves.png"
+
+
+def _meets(ratio: float, bounds: tuple[float | None, float | None]) -> str:
+    low, high = bounds
+    if low is None and high is None:
+        return ""
+    return "yes" if (low is None or ratio >= low) and (high is None or ratio <= high) else "no"
+
+
+def ppo_tables(results: dict[str, Any]) -> list[str]:
+    cells = results.get("ppo", {}).get("layouts", {})
+    if not cells:
+        return []
+    lines = [
+        "## PPO agents with H_proxy",
+        "",
+        "Each PPO agent plays 100 games in each seat with H_proxy (both sampling; H_proxy unblocks when stuck, the agent "
+        "does not, as in 2019), on fresh seeds. A cell is the mean over training seeds of each seed's mean; its CI "
+        "resamples seeds, then games (hierarchical bootstrap); 2019's cell is the mean of their 5 seeds, and the "
+        "ratio's CI draws it from a normal with the standard error of those 5. How the agents were trained: "
+        "`sb3_rlhg/study/overcooked/training.py` and the costs below.",
+        "",
+    ]
+    for pairing, (name, bounds) in PPO_PAIRINGS.items():
+        rows = [r for r in reference.OLD_NAMES if pairing in cells.get(r, {})]
+        if not rows:
+            continue
+        lines += [
+            f"### {name}",
+            "",
+            "| layout | seeds | 2019 seat0 / seat1 | ours seat0 | ours seat1 | ratio seat0 | ratio seat1 "
+            "| 2019 mean of seats | ours mean of seats | ratio (95 % CI) | target met |",
+            "|---|---|---|---|---|---|---|---|---|---|---|",
+        ]
+        hits = 0
+        for layout in rows:
+            entry = cells[layout][pairing]
+            ref0, ref1 = (reference.reference_cell(layout, pairing, seat)[0] for seat in ("seat0", "seat1"))
+            both = entry["mean_of_seats"]
+            met = _meets(both["ratio"]["ratio"], bounds)
+            hits += met == "yes"
+            lines.append(
+                f"| {layout} | {both['seeds']} | {ref0:.1f} / {ref1:.1f} "
+                f"| {entry['seat0']['mean']:.1f} {_fmt_ci(entry['seat0']['ci'])} "
+                f"| {entry['seat1']['mean']:.1f} {_fmt_ci(entry['seat1']['ci'])} "
+                f"| {_ratio(entry['seat0'])} | {_ratio(entry['seat1'])} "
+                f"| {reference.reference_cell(layout, pairing)[0]:.1f} | {both['mean']:.1f} {_fmt_ci(both['ci'])} "
+                f"| {_ratio(both)} | {met} |"
+            )
+        low, high = bounds
+        if low is not None or high is not None:
+            target = f"ratio >= {low}" if high is None else f"ratio in [{low}, {high}]"
+            lines += ["", f"Target ({target} on the mean of the seats): {hits} of {len(rows)} layouts measured."]
+        lines.append("")
+    return lines
+
+
+def cost_table(results: dict[str, Any]) -> list[str]:
+    trained = results.get("ppo", {}).get("training", {})
+    if not trained:
+        return []
+    lines = [
+        "## Cost",
+        "",
+        "Wall time on this machine's 2 cores (AMD EPYC, one torch thread per run, two runs at a time, so each had "
+        "about one core; the load averages at each run's end are in the JSON). `train` includes the periodic "
+        "evaluations of the plateau curve; `evaluate` is the 200 games with H_proxy.",
+        "",
+        "| method | layout | seeds | steps per seed | train s per seed (mean) | evaluate s per seed | plateaued | "
+        "last quarter against the one before |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for method, by_layout in trained.items():
+        for layout in reference.OLD_NAMES:
+            seeds = by_layout.get(layout)
+            if not seeds:
+                continue
+            values = list(seeds.values())
+            train = sum(v["train_seconds"] for v in values) / len(values)
+            evaluate = sum(v["eval_seconds"] for v in values) / len(values)
+            plateaued = sum(bool(v["plateaued"]) for v in values)
+            gains = ", ".join("n/a" if v["relative_gain"] is None else f"{v['relative_gain']:+.1%}" for v in values)
+            lines.append(
+                f"| {method} | {layout} | {len(values)} | {values[0]['steps']:,} | {train:.0f} | {evaluate:.0f} "
+                f"| {plateaued} of {len(values)} | {gains} |"
+            )
+    return [*lines, "", f"![training curves]({CURVES_IMAGE})", ""]
+
+
+def plot_curves(results: dict[str, Any], path: Path) -> None:
+    """Each PPO run's evaluation curve, one panel per method and layout."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    trained = results.get("ppo", {}).get("training", {})
+    if not trained:
+        return
+    layouts = list(reference.OLD_NAMES)
+    fig, axes = plt.subplots(len(trained), len(layouts), figsize=(3.2 * len(layouts), 2.6 * len(trained)), squeeze=False)
+    for row, (method, by_layout) in enumerate(trained.items()):
+        for col, layout in enumerate(layouts):
+            axis = axes[row][col]
+            for seed, run in sorted(by_layout.get(layout, {}).items()):
+                axis.plot(run["curve"]["timesteps"], run["curve"]["task_mean"], label=seed)
+            axis.set_title(f"{method} {layout}", fontsize=9)
+            axis.tick_params(labelsize=7)
+            if col == 0:
+                label = "self-play soups" if method == "ppo_sp" else "return with partner"
+                axis.set_ylabel(label, fontsize=8)
+    for axis in axes.flat:
+        if axis.get_lines():
+            axis.legend(fontsize=7)
+            break
+    fig.supxlabel("training steps", fontsize=9)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
 def render(results: dict[str, Any]) -> str:
     lines = [HEADER, "## BC+H_proxy", ""]
     variants = [v for v in results.get("variants", {}) if not v.startswith("seed")]
@@ -132,12 +261,17 @@ def render(results: dict[str, Any]) -> str:
         lines += bc_table(results, variant)
     lines += seed_table(results)
     lines += human_table(results)
+    lines += ppo_tables(results)
+    lines += cost_table(results)
     lines += [NOTES.strip(), ""]
+    if results.get("ppo"):
+        lines += [PPO_NOTES.strip(), ""]
     return "\n".join(lines)
 
 
 def write_page(results: dict[str, Any], path: Path) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
+    plot_curves(results, path.parent / CURVES_IMAGE)
     path.write_text(render(results))
 
 
@@ -217,4 +351,10 @@ round of the package) the figures are 3-16 % lower.
 **Before this page**, the clones' `report.json` (10 episodes, BC as player 0, no unblocking) gave ratios 0.41 /
 0.67 / 0.55 / 0.15 / 0.49; the same clones over 100 games per seat without unblocking give 0.51 / 0.63 / 0.47 /
 0.45 / 0.39 (`no_unstuck`): ten games of one seat were too few, on random0 most of all.
+"""
+
+PPO_NOTES = """
+## How the PPO agents differ from 2019's
+
+Written after the measurement; see the tables above for the figures.
 """

@@ -228,7 +228,8 @@ def collect(jobs: list[TrainJob], out: pathlib.Path) -> tuple[dict, dict]:
 
     :return: ``layouts.<layout>.<pairing>.seat0|seat1`` = ``{"mean", "ci", "seeds", "games", "ratio", "per_seed"}``
         (the mean over seeds of each seed's mean, a hierarchical bootstrap CI over seeds and games, the ratio to
-        2019's cell) and ``training.<method>.<layout>`` = per seed its steps, train and evaluation seconds, plateau
+        2019's cell; ``mean_of_seats`` pools each seed's two seats, against 2019's mean of both seats) and
+        ``training.<method>.<layout>`` = per seed its steps, train and evaluation seconds, plateau check and curve
     """
     from sb3_rlhg.study.overcooked import reference
     from sb3_rlhg.study.overcooked.pairings import seeds_ratio_ci
@@ -245,13 +246,13 @@ def collect(jobs: list[TrainJob], out: pathlib.Path) -> tuple[dict, dict]:
             rewards.setdefault(job.layout, {}).setdefault(pairing, {}).setdefault(seat, {})[job.seed] = played[seat]
         plateau = record["curve"]["plateau"] or {}
         training.setdefault(job.method, {}).setdefault(job.layout, {})[f"seed{job.seed}"] = {
-            "steps": job.steps,
+            "steps": record["job"]["steps"],  # as trained (a job names its folder by method, layout and seed)
             "train_seconds": record["seconds"],
             "eval_seconds": played["seconds"],
             "plateaued": plateau.get("plateaued"),
             "relative_gain": plateau.get("relative_gain"),
-            "final_curve_mean": record["curve"]["task_mean"][-1],
             "load": record["machine"].get("load_average"),
+            "curve": {key: record["curve"][key] for key in ("timesteps", "task_mean")},
         }
     layouts: dict = {}
     for layout, by_pairing in rewards.items():
@@ -265,6 +266,10 @@ def collect(jobs: list[TrainJob], out: pathlib.Path) -> tuple[dict, dict]:
                     "per_seed": {f"seed{k}": float(np.mean(by_seed[k])) for k in sorted(by_seed)},
                 }
                 layouts.setdefault(layout, {}).setdefault(pairing, {})[seat] = cell
+            seeds = sorted(by_seat["seat0"])
+            both = [np.asarray(by_seat["seat0"][k] + by_seat["seat1"][k], dtype=float) for k in seeds]
+            summary = seeds_ratio_ci(both, reference.reference_cell(layout, pairing))
+            layouts[layout][pairing]["mean_of_seats"] = {**summary, "games": len(both[0])}
     return layouts, training
 
 

@@ -1,0 +1,112 @@
+"""The Overcooked benchmark's PPO jobs: a tiny PPO_BC and PPO_SP run trained, scored with H_proxy in both seats,
+collected into the table's cells, resumed without retraining, and committed as a pi_0 a user loads."""
+
+import json
+
+import numpy as np
+import pytest
+
+from sb3_rlhg.study.overcooked import cli, training
+from sb3_rlhg.study.overcooked.training import TrainJob
+
+TINY = {"steps": 6400, "eval_freq": 800, "eval_episodes": 4, "games": 2}
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory):
+    out = tmp_path_factory.mktemp("benchmark")
+    jobs = [TrainJob("ppo_bc", "random0", 0, **TINY), TrainJob("ppo_sp", "random0", 0, **TINY)]
+    for job in jobs:
+        training.run_job(job, out)
+    return out, jobs
+
+
+def test_an_unknown_method_is_named_with_the_choices():
+    with pytest.raises(
+        ValueError, match=r"Unknown benchmark method 'ppo_xx': expected one of \['ppo_bc', 'ppo_hp', 'ppo_sp'\]"
+    ):
+        TrainJob("ppo_xx", "random0", 0)
+
+
+def test_each_job_trains_records_its_curve_and_plays_both_seats(trained):
+    out, jobs = trained
+    for job in jobs:
+        record = json.loads((job.folder(out) / training.RUN_RECORD).read_text())
+        assert record["job"]["method"] == job.method and record["seconds"] >= 0
+        assert record["curve"]["timesteps"][-1] == job.steps and len(record["curve"]["task_mean"]) == 8
+        assert set(record["curve"]["plateau"]) >= {"plateaued", "relative_gain"}
+        assert (job.folder(out) / record["model"]).is_file()
+        played = json.loads((job.folder(out) / training.EVALUATION).read_text())
+        assert len(played["seat0"]) == len(played["seat1"]) == 2
+        assert all(reward % 20 == 0 for reward in played["seat0"] + played["seat1"])  # whole soups
+    bc = json.loads((jobs[0].folder(out) / training.RUN_RECORD).read_text())
+    assert "random_seats:True" in bc["command"] and "partner:'bc'" in bc["command"]
+
+
+def test_a_finished_job_is_kept_and_a_killed_one_is_trained_again(trained, tmp_path):
+    out, jobs = trained
+    record = jobs[0].folder(out) / training.RUN_RECORD
+    before = record.stat().st_mtime_ns
+    training.run_job(jobs[0], out)
+    assert record.stat().st_mtime_ns == before
+    killed = TrainJob("ppo_sp", "random0", 1, **{**TINY, "steps": 1600, "eval_freq": 800})
+    killed.folder(tmp_path).mkdir(parents=True)
+    (killed.folder(tmp_path) / "leftover.txt").write_text("half a run")
+    training.train(killed, tmp_path)
+    assert not (killed.folder(tmp_path) / "leftover.txt").exists()
+    assert (killed.folder(tmp_path) / training.RUN_RECORD).is_file()
+
+
+def test_collect_fills_the_cells_of_the_table_and_the_costs(trained):
+    out, jobs = trained
+    cells, costs = training.collect(jobs, out)
+    for pairing in ("ppo_bc+h_proxy", "ppo_sp+h_proxy"):
+        entry = cells["random0"][pairing]
+        for seat in ("seat0", "seat1", "mean_of_seats"):
+            assert entry[seat]["seeds"] == 1 and entry[seat]["ci"][0] <= entry[seat]["mean"] <= entry[seat]["ci"][1]
+            assert set(entry[seat]["ratio"]) == {"ratio", "ci"}
+        played = json.loads((jobs[0 if pairing.startswith("ppo_bc") else 1].folder(out) / training.EVALUATION).read_text())
+        assert entry["seat0"]["mean"] == pytest.approx(np.mean(played["seat0"]))
+        assert entry["mean_of_seats"]["games"] == 4
+    assert set(costs) == {"ppo_bc", "ppo_sp"} and costs["ppo_bc"]["random0"]["seed0"]["steps"] == 6400
+
+
+def test_the_cli_lists_resumable_commands_and_writes_the_cells_and_the_page(trained, tmp_path, capsys):
+    out, _ = trained
+    args = ["--layout", "random0", "--seeds", "0", "1", "--train-out", str(out), "--out", str(tmp_path / "r.json")]
+    cli.main([*args, "--methods", "ppo_bc", "ppo_sp", "--list"])
+    listed = [line.split("\t") for line in capsys.readouterr().out.splitlines() if line.startswith("training")]
+    assert [state for _, state, _ in listed] == ["done", "to do", "done", "to do"]  # seed 1 was never trained
+    assert json.loads(listed[1][2].split(" ")[3].strip("'"))["seed"] == 1
+    page = tmp_path / "docs" / "page.md"
+    results = cli.main([*args, "--methods", "ppo_bc", "ppo_sp", "--page-only", "--page", str(page)])
+    cell = results["layouts"]["random0"]["ppo_bc+h_proxy"]["seat0"]
+    assert cell["seeds"] == 1 and "rewards" not in cell
+    assert json.loads((tmp_path / "r.json").read_text())["ppo"]["training"]["ppo_sp"]["random0"]["seed0"]["steps"] == 6400
+    text = page.read_text()
+    assert "### PPO_BC+H_proxy" in text and "### PPO_SP+H_proxy" in text and "| ppo_sp | random0 | 1 | 6,400 |" in text
+    assert (page.parent / "images" / "overcooked_ppo_curves.png").stat().st_size > 0
+
+
+def test_a_committed_pi0_loads_with_from_pretrained_alone(trained, tmp_path, monkeypatch):
+    from sb3_rlhg import RLHG
+    from sb3_rlhg.study import runs
+
+    out, _ = trained
+    monkeypatch.setattr(runs, "PRETRAINED_DIR", tmp_path / "pretrained")
+    monkeypatch.setattr(runs, "ROOT", tmp_path)
+    monkeypatch.setattr(training, "ROOT", tmp_path)
+    plateau = json.loads((TrainJob("ppo_bc", "random0", 0).folder(out) / training.RUN_RECORD).read_text())["curve"]["plateau"]
+    if not plateau["plateaued"]:
+        with pytest.raises(RuntimeError, match="random0's PPO_BC \\(seed 0\\) has not plateaued"):
+            training.commit_pi0("random0", out)
+    sidecar = training.commit_pi0("random0", out, force=True)
+    zip_path = tmp_path / "pretrained" / "rlhg-Overcooked-random0-v0.zip"
+    assert sidecar["env"] == "rlhg/Overcooked-random0-v0" and sidecar["env_kwargs"]["random_seats"] is True
+    assert json.loads(zip_path.with_suffix(".json").read_text())["curve"]["timesteps"][-1] == 6400
+    from stable_baselines3.common.env_util import make_vec_env
+
+    import wrappers  # noqa: F401
+
+    model = RLHG.from_pretrained(zip_path, make_vec_env(sidecar["env"], n_envs=1))
+    assert model.observation_space.shape == (96,)
