@@ -304,6 +304,9 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
             ppo["layouts"].setdefault(layout, {}).update(by_pairing)
         for method, by_layout in costs.items():
             ppo["training"].setdefault(method, {}).update(by_layout)
+            for layout in by_layout:
+                check = training.seeds_plateau(layout, args.train_out, method)
+                ppo.setdefault("plateau_over_seeds", {}).setdefault(method, {})[layout] = check
     write_json_atomic(args.out, finish(results))
     write_page(results, args.page)
     print(f"-> {args.out}, {args.page}")

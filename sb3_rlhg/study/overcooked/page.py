@@ -189,6 +189,12 @@ def ppo_tables(results: dict[str, Any]) -> list[str]:
     return lines
 
 
+def _plateau(check: dict[str, Any] | None) -> str:
+    if not check:
+        return "n/a"
+    return f"{check['relative_gain']:+.1%} ({'plateaued' if check['plateaued'] else 'still rising'})"
+
+
 def cost_table(results: dict[str, Any]) -> list[str]:
     trained = results.get("ppo", {}).get("training", {})
     if not trained:
@@ -198,12 +204,16 @@ def cost_table(results: dict[str, Any]) -> list[str]:
         "",
         "Wall time on this machine's 2 cores (AMD EPYC, one torch thread per run, two runs at a time, so each had "
         "about one core; the load averages at each run's end are in the JSON). `train` includes the periodic "
-        "evaluations of the plateau curve; `evaluate` is the 200 games with H_proxy.",
+        "evaluations of the plateau curve; `evaluate` is the 200 games with H_proxy. Plateaued: the check of "
+        "`scripts/pretrain_pi0.py` (the last quarter of the evaluations less than 3 % above the quarter before), on "
+        "each seed's curve and on the mean curve of the seeds; one seed's 16 episodes per evaluation leave its quarter "
+        "means several percent of noise.",
         "",
         "| method | layout | seeds | steps per seed | train s per seed (mean) | evaluate s per seed | plateaued | "
-        "last quarter against the one before |",
-        "|---|---|---|---|---|---|---|---|",
+        "last quarter against the one before | the seeds' mean curve |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
+    over_seeds = results.get("ppo", {}).get("plateau_over_seeds", {})
     for method, by_layout in trained.items():
         for layout in reference.OLD_NAMES:
             seeds = by_layout.get(layout)
@@ -216,7 +226,7 @@ def cost_table(results: dict[str, Any]) -> list[str]:
             gains = ", ".join("n/a" if v["relative_gain"] is None else f"{v['relative_gain']:+.1%}" for v in values)
             lines.append(
                 f"| {method} | {layout} | {len(values)} | {values[0]['steps']:,} | {train:.0f} | {evaluate:.0f} "
-                f"| {plateaued} of {len(values)} | {gains} |"
+                f"| {plateaued} of {len(values)} | {gains} | {_plateau(over_seeds.get(method, {}).get(layout))} |"
             )
     return [*lines, "", f"![training curves]({CURVES_IMAGE})", ""]
 
