@@ -28,6 +28,21 @@ def test_an_unknown_method_is_named_with_the_choices():
         TrainJob("ppo_xx", "random0", 0)
 
 
+def test_a_variant_has_its_own_folder_and_zoo_overrides(tmp_path):
+    job = TrainJob("ppo_bc", "random0", 2, variant="scratch")
+    assert job.folder(tmp_path) == tmp_path / "ppo_bc_scratch" / "random0" / "seed2"
+    cmd = job.zoo_command(tmp_path)
+    assert cmd[cmd.index("-params") + 1 :] == ["init_policy_from:None"]
+    assert "-params" not in TrainJob("ppo_bc", "random0", 2).zoo_command(tmp_path)
+    assert training.cell_name(job) == "ppo_bc_scratch+h_proxy" and training.base_pairing("ppo_bc_scratch+h_proxy") == (
+        "ppo_bc+h_proxy"
+    )
+    with pytest.raises(ValueError, match=r"Unknown benchmark variant 'warm': expected '' or one of \['scratch'\]"):
+        TrainJob("ppo_bc", "random0", 0, variant="warm")
+    with pytest.raises(ValueError, match="PPO_SP has no variants"):
+        TrainJob("ppo_sp", "random0", 0, variant="scratch")
+
+
 def test_each_job_trains_records_its_curve_and_plays_both_seats(trained):
     out, jobs = trained
     for job in jobs:

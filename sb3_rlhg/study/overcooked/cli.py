@@ -115,7 +115,11 @@ def finish(results: dict[str, Any]) -> dict[str, Any]:
     results["layouts"] = headline(results)
     for layout, cells in results.get("ppo", {}).get("layouts", {}).items():
         results["layouts"].setdefault(layout, {}).update(
-            {pairing: {seat: _strip(c) for seat, c in seats.items()} for pairing, seats in cells.items()}
+            {
+                pairing: {seat: _strip(c) for seat, c in seats.items()}
+                for pairing, seats in cells.items()
+                if pairing in reference.PPO_H_PROXY  # the headline: the benchmark's own recipe, not its variants
+            }
         )
     spread = seed_spread(results)
     if spread:
@@ -208,6 +212,9 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2], help="PPO training seeds")
     parser.add_argument("--steps", type=int, default=None, help="PPO training steps (default: each method's)")
     parser.add_argument("--train-out", type=Path, default=Path("runs/overcooked_benchmark"), help="the PPO runs' folder")
+    parser.add_argument(
+        "--train-variant", default="", choices=["", *training.VARIANTS], help="a PPO variant (the page's explanations)"
+    )
     parser.add_argument("--commit-pi0", action="store_true", help="commit seed 0's PPO_BC of each layout as its pi_0")
     parser.add_argument("--backend", choices=("local", "ray"), default="local", help="run the PPO jobs here or on Ray")
     parser.add_argument("--ray-address", default=None, help="a running Ray cluster ('auto'); default: a local one")
@@ -250,7 +257,9 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     if unknown_methods:
         parser.error(f"unknown method(s) {unknown_methods}: expected some of {list(training.METHODS)}")
     train_jobs = [
-        training.TrainJob(method, layout, seed, args.steps or training.METHODS[method]["steps"], games=args.games)
+        training.TrainJob(
+            method, layout, seed, args.steps or training.METHODS[method]["steps"], games=args.games, variant=args.train_variant
+        )
         for method in args.methods
         for layout in layouts
         for seed in args.seeds

@@ -48,6 +48,13 @@ METHODS = {
     },
     "ppo_sp": {"env_kwargs": {"reward_shaping": 1.0}, "steps": 1_000_000, "pairing": "ppo_sp+h_proxy"},
 }
+#: variant -> what it changes (``params``: zoo ``-params`` overrides) and why: the measured explanations of the page
+VARIANTS = {
+    "scratch": {
+        "params": {"init_policy_from": None},
+        "description": "the actor from scratch, as 2019 trained PPO (not from the BC clone)",
+    },
+}
 RUN_RECORD = "run.json"
 EVALUATION = "eval_h_proxy.json"
 
@@ -63,6 +70,7 @@ class TrainJob:
     :param eval_freq: steps between the evaluations of the plateau curve (over all envs)
     :param eval_episodes: episodes per evaluation (with the training partner, sampling)
     :param games: games per seat with H_proxy for the table
+    :param variant: a key of :data:`VARIANTS`, or ``""`` (the benchmark's own recipe)
     """
 
     method: str
@@ -72,17 +80,23 @@ class TrainJob:
     eval_freq: int = 50_000
     eval_episodes: int = 16
     games: int = 100
+    variant: str = ""
 
     def __post_init__(self) -> None:
         if self.method not in METHODS:
             raise ValueError(f"Unknown benchmark method {self.method!r}: expected one of {list(METHODS)}")
+        if self.variant and self.variant not in VARIANTS:
+            raise ValueError(f"Unknown benchmark variant {self.variant!r}: expected '' or one of {list(VARIANTS)}")
+        if self.variant and self.method == "ppo_sp":
+            raise ValueError("PPO_SP has no variants: it is trained from scratch already")
 
     @property
     def env_id(self) -> str:
         return f"rlhg/Overcooked-{self.layout}-v0"
 
     def folder(self, out: pathlib.Path) -> pathlib.Path:
-        return pathlib.Path(out, self.method, self.layout, f"seed{self.seed}")
+        method = f"{self.method}_{self.variant}" if self.variant else self.method
+        return pathlib.Path(out, method, self.layout, f"seed{self.seed}")
 
     def zoo_command(self, out: pathlib.Path) -> list[str]:
         """The zoo CLI command that trains this run into its folder."""
@@ -90,7 +104,9 @@ class TrainJob:
         cmd += ["-n", str(self.steps), "-f", str(self.folder(out)), "--seed", str(self.seed), "--num-threads", "1"]
         cmd += ["--eval-freq", str(self.eval_freq), "--eval-episodes", str(self.eval_episodes), "--n-eval-envs", "4"]
         kwargs = METHODS[self.method]["env_kwargs"]
-        return cmd + ["--env-kwargs", *[f"{k}:{v!r}" for k, v in kwargs.items()]]
+        cmd += ["--env-kwargs", *[f"{k}:{v!r}" for k, v in kwargs.items()]]
+        params = VARIANTS[self.variant]["params"] if self.variant else {}
+        return cmd + (["-params", *[f"{k}:{v!r}" for k, v in params.items()]] if params else [])
 
     def to_json(self) -> str:
         return json.dumps(dataclasses.asdict(self), separators=(",", ":"))
@@ -223,6 +239,18 @@ def evaluate(job: TrainJob, out: pathlib.Path) -> dict:
     return entry
 
 
+def cell_name(job: TrainJob) -> str:
+    """The job's pairing in the results: ``ppo_bc+h_proxy``, or with a variant ``ppo_bc_scratch+h_proxy``."""
+    pairing = METHODS[job.method]["pairing"]
+    return pairing.replace("+", f"_{job.variant}+", 1) if job.variant else pairing
+
+
+def base_pairing(name: str) -> str:
+    """The 2019 pairing a cell is compared with (a variant's is its method's)."""
+    method = next(m for m in METHODS if name == METHODS[m]["pairing"] or name.startswith(f"{m}_"))
+    return METHODS[method]["pairing"]
+
+
 def collect(jobs: list[TrainJob], out: pathlib.Path) -> tuple[dict, dict]:
     """The finished and evaluated jobs as the results' cells and costs.
 
@@ -241,11 +269,11 @@ def collect(jobs: list[TrainJob], out: pathlib.Path) -> tuple[dict, dict]:
         if not (folder / RUN_RECORD).is_file() or not (folder / EVALUATION).is_file():
             continue
         record, played = json.loads((folder / RUN_RECORD).read_text()), json.loads((folder / EVALUATION).read_text())
-        pairing = METHODS[job.method]["pairing"]
+        pairing = cell_name(job)
         for seat in ("seat0", "seat1"):
             rewards.setdefault(job.layout, {}).setdefault(pairing, {}).setdefault(seat, {})[job.seed] = played[seat]
         plateau = record["curve"]["plateau"] or {}
-        training.setdefault(job.method, {}).setdefault(job.layout, {})[f"seed{job.seed}"] = {
+        training.setdefault(job.folder(out).parts[-3], {}).setdefault(job.layout, {})[f"seed{job.seed}"] = {
             "steps": record["job"]["steps"],  # as trained (a job names its folder by method, layout and seed)
             "train_seconds": record["seconds"],
             "eval_seconds": played["seconds"],
@@ -259,7 +287,7 @@ def collect(jobs: list[TrainJob], out: pathlib.Path) -> tuple[dict, dict]:
         for pairing, by_seat in by_pairing.items():
             for seat, by_seed in by_seat.items():
                 per_seed = [np.asarray(by_seed[k], dtype=float) for k in sorted(by_seed)]
-                summary = seeds_ratio_ci(per_seed, reference.reference_cell(layout, pairing, seat))
+                summary = seeds_ratio_ci(per_seed, reference.reference_cell(layout, base_pairing(pairing), seat))
                 cell = {
                     **summary,
                     "games": len(per_seed[0]),
@@ -268,7 +296,7 @@ def collect(jobs: list[TrainJob], out: pathlib.Path) -> tuple[dict, dict]:
                 layouts.setdefault(layout, {}).setdefault(pairing, {})[seat] = cell
             seeds = sorted(by_seat["seat0"])
             both = [np.asarray(by_seat["seat0"][k] + by_seat["seat1"][k], dtype=float) for k in seeds]
-            summary = seeds_ratio_ci(both, reference.reference_cell(layout, pairing))
+            summary = seeds_ratio_ci(both, reference.reference_cell(layout, base_pairing(pairing)))
             layouts[layout][pairing]["mean_of_seats"] = {**summary, "games": len(both[0])}
     return layouts, training
 
