@@ -70,6 +70,9 @@ GAMES = {
     "TagFlicker": {"env": "rlhg/TagFlicker-v0", "eval": {"novice": {"partner": "novice"}}, "headline": "novice"},
     "Overcooked-cramped_room": _overcooked("cramped_room"),
     "Overcooked-coordination_ring": _overcooked("coordination_ring"),
+    "Overcooked-asymmetric_advantages": _overcooked("asymmetric_advantages"),
+    "Overcooked-random0": _overcooked("random0"),  # forced_coordination
+    "Overcooked-random3": _overcooked("random3"),  # counter_circuit
 }
 #: The study's hyperparameters, budgets and training partners: zoo YAML files, one per algorithm. PPO's
 #: n_timesteps is the pretraining budget; RLHG's is every continuation's (PPO continued and HRE run as many).

@@ -45,6 +45,7 @@ rlhg/Overcooked-cramped_room-v0:
   env_kwargs:
     partner: bc  # the layout's committed BC clone (wrappers/overcooked/models), sampling its actions
     reward_shaping: 1.0
+    random_seats: true  # the seats swap cooks each episode, as the committed pi_0 was trained
     filler: bc
 rlhg/Overcooked-coordination_ring-v0:
   n_envs: 4
@@ -61,6 +62,58 @@ rlhg/Overcooked-coordination_ring-v0:
   env_kwargs:
     partner: bc  # the layout's committed BC clone (wrappers/overcooked/models), sampling its actions
     reward_shaping: 1.0
+    random_seats: true  # the seats swap cooks each episode, as the committed pi_0 was trained
+    filler: bc
+rlhg/Overcooked-asymmetric_advantages-v0:
+  n_envs: 4
+  n_timesteps: 100000
+  policy: MlpPolicy
+  alpha: 2.0
+  beta: 0.8
+  n_steps: 400
+  batch_size: 400
+  n_epochs: 4
+  ent_coef: 0.01
+  learning_rate: 0.0003
+  human_learning_rate: 0.001
+  env_kwargs:
+    partner: bc  # the layout's committed BC clone (wrappers/overcooked/models), sampling its actions
+    reward_shaping: 1.0
+    random_seats: true  # the seats swap cooks each episode, as the committed pi_0 was trained
+    filler: bc
+rlhg/Overcooked-random0-v0:
+  n_envs: 4
+  n_timesteps: 100000
+  policy: MlpPolicy
+  alpha: 2.0
+  beta: 0.8
+  n_steps: 400
+  batch_size: 400
+  n_epochs: 4
+  ent_coef: 0.01
+  learning_rate: 0.0003
+  human_learning_rate: 0.001
+  env_kwargs:
+    partner: bc  # the layout's committed BC clone (wrappers/overcooked/models), sampling its actions
+    reward_shaping: 1.0
+    random_seats: true  # the seats swap cooks each episode, as the committed pi_0 was trained
+    filler: bc
+rlhg/Overcooked-random3-v0:
+  n_envs: 4
+  n_timesteps: 100000
+  policy: MlpPolicy
+  alpha: 2.0
+  beta: 0.8
+  n_steps: 400
+  batch_size: 400
+  n_epochs: 4
+  ent_coef: 0.01
+  learning_rate: 0.0003
+  human_learning_rate: 0.001
+  env_kwargs:
+    partner: bc  # the layout's committed BC clone (wrappers/overcooked/models), sampling its actions
+    reward_shaping: 1.0
+    random_seats: true  # the seats swap cooks each episode, as the committed pi_0 was trained
     filler: bc
 # The memory study (sb3_rlhg.study.memory): Tag whose AI view is refreshed every 3rd step, with the human always (no gate)
 rlhg/TagFlicker-v0:

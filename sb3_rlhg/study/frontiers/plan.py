@@ -25,6 +25,11 @@ BUDGET_METHODS = ("hre", "rlhg_gain")
 FRONTIER_GAMES = {
     "Tag": {"episodes": 200, "heldout_episodes": 50, "steps": 60_000},
     "Overcooked-cramped_room": {"episodes": 100, "heldout_episodes": 50, "steps": 60_000},
+    # the other layouts of the Overcooked benchmark (sb3_rlhg.study.overcooked), from its committed PPO_BC pi_0
+    **{
+        f"Overcooked-{layout}": {"episodes": 100, "heldout_episodes": 50, "steps": 60_000}
+        for layout in ("coordination_ring", "asymmetric_advantages", "random0", "random3")
+    },
     # the aligned control: the human's goal is the team's survival (run with --alphas 2 --methods hre rlhg_gain);
     # its episodes are long (up to 900 steps), so the partners beside the headline novice get fewer
     "KAZ": {"episodes": 100, "heldout_episodes": 25, "partner_episodes": {"expert": 50}, "steps": 150_000},
