@@ -207,6 +207,8 @@ def train_self_play(job: TrainJob, out: pathlib.Path) -> None:
             seed = 50_000 + 1_000 * len(timesteps) + job.seed
             results.append(self_play_games(model.policy, job.layout, job.eval_episodes, seed) / 20.0)
             timesteps.append(model.num_timesteps)
+            with open(folder / "train.log", "a") as log:  # the zoo runs' train.log has the same line
+                print(f"Eval num_timesteps={model.num_timesteps}, self-play soups={results[-1].mean():.2f}", file=log)
             model.policy.set_training_mode(False)  # as SB3 leaves it between updates
             return True
 
