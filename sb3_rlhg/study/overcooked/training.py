@@ -46,7 +46,7 @@ METHODS = {
         "steps": 600_000,
         "pairing": "ppo_hp+h_proxy",
     },
-    "ppo_sp": {"env_kwargs": {"reward_shaping": 1.0}, "steps": 1_000_000, "pairing": "ppo_sp+h_proxy"},
+    "ppo_sp": {"env_kwargs": {"reward_shaping": 1.0}, "steps": 600_000, "pairing": "ppo_sp+h_proxy"},
 }
 #: variant -> what it changes (``params``: zoo ``-params`` overrides) and why: the measured explanations of the page
 VARIANTS = {
