@@ -125,3 +125,26 @@ def test_a_committed_pi0_loads_with_from_pretrained_alone(trained, tmp_path, mon
 
     model = RLHG.from_pretrained(zip_path, make_vec_env(sidecar["env"], n_envs=1))
     assert model.observation_space.shape == (96,)
+
+
+def test_an_extended_run_continues_the_curve_and_becomes_the_committed_pi0(trained, tmp_path, monkeypatch):
+    from sb3_rlhg.study import runs
+
+    out, jobs = trained
+    job = jobs[0]
+    record = training.extend(job, out, 3200)
+    base = json.loads((job.folder(out) / training.RUN_RECORD).read_text())["curve"]
+    assert record["curve"]["timesteps"][: len(base["timesteps"])] == base["timesteps"]
+    assert record["curve"]["timesteps"][len(base["timesteps"]) :] == [6400 + 800 * k for k in (1, 2, 3, 4)]
+    assert "-i" in record["command"] and record["command"][record["command"].index("--seed") + 1] == "1"
+    assert training.extend(job, out, 3200) == record  # done: kept
+    training.evaluate(job, out, training.extension_folder(job, out, 3200))
+    assert training.longest(job, out) == training.extension_folder(job, out, 3200)
+    found = training.extensions(jobs, out)
+    assert found["ppo_bc"]["random0"]["seed0"]["steps"] == 9600 and set(found) == {"ppo_bc"}
+    monkeypatch.setattr(runs, "PRETRAINED_DIR", tmp_path / "pretrained")
+    monkeypatch.setattr(training, "ROOT", tmp_path)
+    sidecar = training.commit_pi0("random0", out, force=True)
+    assert sidecar["steps"] == 9600 and sidecar["plateau_over_seeds"] is None
+    with pytest.raises(ValueError, match="only the zoo runs"):
+        training.extend(jobs[1], out, 3200)

@@ -215,6 +215,9 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     parser.add_argument(
         "--train-variant", default="", choices=["", *training.VARIANTS], help="a PPO variant (the page's explanations)"
     )
+    parser.add_argument(
+        "--extend", type=int, default=0, metavar="STEPS", help="continue the chosen PPO_BC/PPO_Hp runs for STEPS more steps"
+    )
     parser.add_argument("--commit-pi0", action="store_true", help="commit seed 0's PPO_BC of each layout as its pi_0")
     parser.add_argument("--backend", choices=("local", "ray"), default="local", help="run the PPO jobs here or on Ray")
     parser.add_argument("--ray-address", default=None, help="a running Ray cluster ('auto'); default: a local one")
@@ -302,6 +305,9 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
                 flush=True,
             )
         training.run_jobs(train_jobs, args.train_out, args.backend, args.ray_address)
+        for job in train_jobs if args.extend else []:
+            training.extend(job, args.train_out, args.extend)
+            training.evaluate(job, args.train_out, training.extension_folder(job, args.train_out, args.extend))
     if args.commit_pi0:
         for layout in layouts:
             print(f"[{layout}] pi_0 committed: {training.commit_pi0(layout, args.train_out)['plateau']}")
@@ -316,6 +322,9 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
             for layout in by_layout:
                 check = training.seeds_plateau(layout, args.train_out, method)
                 ppo.setdefault("plateau_over_seeds", {}).setdefault(method, {})[layout] = check
+        for method, by_layout in training.extensions(train_jobs, args.train_out).items():
+            for layout, seeds in by_layout.items():
+                ppo.setdefault("extended", {}).setdefault(method, {}).setdefault(layout, {}).update(seeds)
     write_json_atomic(args.out, finish(results))
     write_page(results, args.page)
     print(f"-> {args.out}, {args.page}")

@@ -364,7 +364,31 @@ round of the package) the figures are 3-16 % lower.
 """
 
 PPO_NOTES = """
-## How the PPO agents differ from 2019's
+## How the PPO agents were trained, against 2019
 
-Written after the measurement; see the tables above for the figures.
+Read in human_aware_rl (master: `ppo/ppo.py`'s defaults, `experiments/ppo_{bc,sp,hm}_experiments.sh` and `.py`).
+
+1. **Seats: as 2019.** One agent plays both seats: each episode the seats swap cooks with probability 1/2
+   (`random_seats`, as overcooked-ai's gym env drew `agent_idx`). PPO_SP's two seats are both the learner (our
+   SuperSuit path, `wrappers.vec.make_vec_env`: each game gives a sample per seat, so its 600k samples are 300k game
+   steps; 2019 trained on one seat's samples).
+2. **Observations: not as 2019.** 2019's PPO saw the lossless 26-layer masks through 3 convolutions of 25 filters
+   and 3 hidden layers of 64 (`NETWORK_TYPE="conv_and_mlp"`). Ours see the 96 features through SB3's 64-64 MLP,
+   the clones' observation, so that PPO_BC can start from the BC clone; those features do not see objects on
+   counters (`counter_goals=False`). On random0 (forced_coordination) every onion and dish goes to the other cook
+   over a counter.
+3. **Start: from the BC clone** (PPO_BC and PPO_Hp; 2019 trained from scratch). PPO_SP starts from scratch.
+4. **Steps: far fewer.** Ours: 600k samples per run. 2019's PPO_BC: 8e6 (cramped_room), 1e7 (asymmetric_advantages),
+   1.6e7 (coordination_ring), 9e6 (random0), 1.2e7 (random3); PPO_SP: 6e6, 7e6, 1e7, 7.5e6, 8e6.
+5. **Hyperparameters.** 2019: learning rate 1e-3 (1.5e-3 on random0 and random3, 6e-4 to 8e-4 for some PPO_SP),
+   annealed; 12,000 samples per update, 8 epochs of 6-15 minibatches; entropy 0.1; clip 0.05; gradient norm 0.1;
+   lambda 0.98; the shaped reward annealed to 0 over 1e6-6e6 steps; and PPO_BC's partner annealed from the agent
+   itself to BC over `SELF_PLAY_HORIZON` (e.g. 5e5-3e6 steps on cramped_room; none on random0). Ours
+   (`zoo_configs/overcooked/ppo.yml`): learning rate 3e-4, constant; 3,200 samples per update (8 envs of 400 steps),
+   4 epochs of 800; entropy 0.01; clip 0.2; gradient norm 0.5; lambda 0.95; the shaped reward kept at weight 1; BC
+   throughout.
+6. **Which checkpoint.** 2019 scored the best checkpoint of each run, by its training partner's reward during
+   training (`best=True` in `run_all_ppo_bc_experiments`); ours is the final one.
+7. **The same:** the scoring (100 games per seat with H_proxy, both sampling, H_proxy unblocking when stuck, 400
+   steps), the dynamics, the clones' training data.
 """

@@ -165,6 +165,50 @@ def train(job: TrainJob, out: pathlib.Path) -> dict:
     return record
 
 
+def extension_folder(job: TrainJob, out: pathlib.Path, steps: int) -> pathlib.Path:
+    return job.folder(out) / f"extend_{steps}"
+
+
+def extend(job: TrainJob, out: pathlib.Path, steps: int) -> dict:
+    """Continue the finished zoo run of ``job`` for ``steps`` more steps (the zoo's ``-i``; the learning rate is
+    constant, so this is training on) into its own folder, unless done; its record holds the whole curve (the run's
+    evaluations, then the continuation's, shifted by the run's steps) and its plateau check."""
+    from sb3_rlhg.study.pretrain import plateau
+
+    if job.method == "ppo_sp":
+        raise ValueError("only the zoo runs (ppo_bc, ppo_hp) can be extended")
+    base = train(job, out)
+    folder = extension_folder(job, out, steps)
+    if (folder / RUN_RECORD).is_file():
+        return json.loads((folder / RUN_RECORD).read_text())
+    if folder.exists():
+        shutil.rmtree(folder)
+    folder.mkdir(parents=True)
+    longer = dataclasses.replace(job, steps=steps, seed=job.seed + 1)  # its own seed, as pretrain_pi0's --extend
+    cmd = longer.zoo_command(out)
+    cmd[cmd.index("-f") + 1] = str(folder)
+    cmd += ["-i", str(job.folder(out) / base["model"])]
+    print(f"[{time.strftime('%H:%M:%S')}] {job.method} {job.layout} seed {job.seed}: {steps} more steps", flush=True)
+    start = time.time()
+    with open(folder / "train.log", "w") as log:
+        result = subprocess.run(cmd, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT)
+    if result.returncode != 0:
+        raise RuntimeError(f"run {folder} failed (exit {result.returncode}); see {folder / 'train.log'}")
+    name = job.env_id.replace("/", "-")
+    model = folder / "ppo" / f"{name}_1" / f"{name}.zip"
+    evaluations = np.load(model.parent / "evaluations.npz")
+    results = evaluations["results"]
+    timesteps = np.concatenate([base["curve"]["timesteps"], evaluations["timesteps"] + base["curve"]["timesteps"][-1]])
+    mean = np.concatenate([base["curve"]["task_mean"], results.mean(axis=1)])
+    sem = np.concatenate([base["curve"]["task_sem"], results.std(axis=1) / np.sqrt(results.shape[1])])
+    whole = {"timesteps": timesteps.tolist(), "task_mean": mean.tolist(), "task_sem": sem.tolist()}
+    whole["plateau"] = plateau(timesteps, mean)
+    record = {"job": dataclasses.asdict(job), "extended_by": steps, "command": cmd, "seconds": round(time.time() - start)}
+    record.update(machine=machine(), model=str(model.relative_to(folder)), curve=whole, base_seconds=base["seconds"])
+    write_json_atomic(folder / RUN_RECORD, record)
+    return record
+
+
 def self_play_hyperparameters(layout: str) -> tuple[dict, int]:
     """PPO's arguments for self-play and its number of slots: the layout's entry of :data:`CONFIG` without what only
     the zoo's single-agent runs use (the env, the BC start, the evaluation mode), and its ``n_envs``."""
@@ -218,17 +262,18 @@ def train_self_play(job: TrainJob, out: pathlib.Path) -> None:
     env.close()
 
 
-def evaluate(job: TrainJob, out: pathlib.Path) -> dict:
+def evaluate(job: TrainJob, out: pathlib.Path, folder: pathlib.Path | None = None) -> dict:
     """The trained agent (sampling) with H_proxy (sampling, unblocking when stuck), ``job.games`` games per seat on
     fresh seeds (``10_000 + seed``; seat 1 from ``+ 10**6``), written to ``eval_h_proxy.json``; read if it is there."""
     from sb3_rlhg.study.overcooked.pairings import load_clone, play_games
     from wrappers.overcooked.partner import ClonePartner
 
-    path = job.folder(out) / EVALUATION
+    folder = job.folder(out) if folder is None else folder  # an extension's folder (:func:`extend`)
+    path = folder / EVALUATION
     if path.is_file():
         return json.loads(path.read_text())
     start = time.time()
-    model = job.folder(out) / json.loads((job.folder(out) / RUN_RECORD).read_text())["model"]
+    model = folder / json.loads((folder / RUN_RECORD).read_text())["model"]
     agent = ClonePartner.load(str(model), deterministic=False)  # 2019's PPO agents sampled and never unblocked
     h_proxy = load_clone(job.layout, "h_proxy", stuck_time=3)
     seed = 10_000 + job.seed
@@ -277,7 +322,7 @@ def collect(jobs: list[TrainJob], out: pathlib.Path) -> tuple[dict, dict]:
         plateau = record["curve"]["plateau"] or {}
         training.setdefault(job.folder(out).parts[-3], {}).setdefault(job.layout, {})[f"seed{job.seed}"] = {
             "steps": record["job"]["steps"],  # as trained (a job names its folder by method, layout and seed)
-            "train_seconds": record["seconds"],
+            "train_seconds": record["seconds"] + record.get("base_seconds", 0),
             "eval_seconds": played["seconds"],
             "plateaued": plateau.get("plateaued"),
             "relative_gain": plateau.get("relative_gain"),
@@ -319,6 +364,41 @@ def seeds_plateau(layout: str, out: pathlib.Path, method: str = "ppo_bc") -> dic
     return {**plateau(np.array(curves[0]["timesteps"]), mean), "seeds": len(curves)}
 
 
+def longest(job: TrainJob, out: pathlib.Path) -> pathlib.Path:
+    """The folder of ``job``'s longest finished training: its run, or its longest finished :func:`extend`."""
+    extended = [f for f in job.folder(out).glob("extend_*") if (f / RUN_RECORD).is_file()]
+    return max(extended, key=lambda f: int(f.name.removeprefix("extend_")), default=job.folder(out))
+
+
+def extensions(jobs: list[TrainJob], out: pathlib.Path) -> dict:
+    """``<method>.<layout>.seed<k>`` of every finished and scored :func:`extend` of ``jobs``: its steps in all, wall
+    time, plateau check and cells with H_proxy (seat0, seat1, both; one seed: a bootstrap over games)."""
+    from sb3_rlhg.study.overcooked import reference
+    from sb3_rlhg.study.overcooked.pairings import cell, ratio_ci
+
+    found: dict = {}
+    for job in jobs:
+        folder = longest(job, out)
+        if folder == job.folder(out) or not (folder / EVALUATION).is_file():
+            continue
+        record, played = json.loads((folder / RUN_RECORD).read_text()), json.loads((folder / EVALUATION).read_text())
+        pairing = METHODS[job.method]["pairing"]
+        entry = {
+            "steps": record["curve"]["timesteps"][-1],
+            "train_seconds": record["seconds"],
+            "plateau": record["curve"]["plateau"],
+        }
+        for seat, rewards in (
+            ("seat0", played["seat0"]),
+            ("seat1", played["seat1"]),
+            ("mean_of_seats", played["seat0"] + played["seat1"]),
+        ):
+            ref = reference.reference_cell(job.layout, pairing, None if seat == "mean_of_seats" else seat)
+            entry[seat] = {**cell(np.asarray(rewards)), "ratio": ratio_ci(np.asarray(rewards), ref)}
+        found.setdefault(job.method, {}).setdefault(job.layout, {})[f"seed{job.seed}"] = entry
+    return found
+
+
 def commit_pi0(layout: str, out: pathlib.Path, seed: int = 0, force: bool = False) -> dict:
     """Commit the ``ppo_bc`` agent of ``layout`` and ``seed`` as the layout's pi_0 (``zoo_configs/pretrained``), with
     its curve and plateau checks in the JSON beside it, if its own curve or the mean curve of its seeds
@@ -329,9 +409,10 @@ def commit_pi0(layout: str, out: pathlib.Path, seed: int = 0, force: bool = Fals
     from sb3_rlhg.study.runs import PRETRAINED_DIR
 
     job = TrainJob("ppo_bc", layout, seed)
-    folder = job.folder(out)
+    folder = longest(job, out)
     record = json.loads((folder / RUN_RECORD).read_text())
-    check, over_seeds = record["curve"]["plateau"], seeds_plateau(layout, out)
+    # an extended run's curve is longer than its seeds': its own check decides
+    check, over_seeds = record["curve"]["plateau"], None if "extended_by" in record else seeds_plateau(layout, out)
     plateaued = bool(check and check["plateaued"]) or bool(over_seeds and over_seeds["plateaued"])
     if not plateaued and not force:
         raise RuntimeError(
@@ -346,7 +427,7 @@ def commit_pi0(layout: str, out: pathlib.Path, seed: int = 0, force: bool = Fals
         "steps": curve_data["timesteps"][-1],
         "trained_by": "scripts/overcooked_benchmark.py (ppo_bc: PPO with the BC clone, both seats, zoo_configs/overcooked)",
         "env_kwargs": METHODS["ppo_bc"]["env_kwargs"],
-        "train_seconds": record["seconds"],
+        "train_seconds": record["seconds"] + record.get("base_seconds", 0),
         "plateau": check,
         "plateau_over_seeds": over_seeds,
         "curve": curve_data,
