@@ -6,10 +6,12 @@ The tables are written from ``results/overcooked_benchmark.json``; the explanati
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 from typing import Any
 
 from sb3_rlhg.study.overcooked import reference
+from sb3_rlhg.study.overcooked.training import base_pairing
 
 TARGET = 0.15  # BC+H_proxy within 15 % of 2019's mean of the two seats
 
@@ -195,6 +197,75 @@ def _plateau(check: dict[str, Any] | None) -> str:
     return f"{check['relative_gain']:+.1%} ({'plateaued' if check['plateaued'] else 'still rising'})"
 
 
+def variant_table(results: dict[str, Any]) -> list[str]:
+    """The PPO variants (``--train-variant``), beside the recipe's cell of the same layout."""
+    cells = results.get("ppo", {}).get("layouts", {})
+    rows = [(layout, name, entry) for layout, row in cells.items() for name, entry in row.items() if name not in PPO_PAIRINGS]
+    if not rows:
+        return []
+    lines = [
+        "### Variants of the recipe",
+        "",
+        "| layout | variant | seeds | steps | ours seat0 / seat1 | mean of seats (95 % CI) | ratio (95 % CI) "
+        "| the recipe's ratio | plateau (last quarter against the one before) |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    trained = results.get("ppo", {}).get("training", {})
+    for layout, name, entry in sorted(rows):
+        rest, base = name.split("+")[0], base_pairing(name)
+        recipe = cells[layout].get(base, {}).get("mean_of_seats")
+        runs = trained.get(rest, {}).get(layout, {})
+        steps = ", ".join(f"{run['steps']:,}" for run in runs.values())
+        gains = ", ".join("n/a" if run["relative_gain"] is None else f"{run['relative_gain']:+.1%}" for run in runs.values())
+        both = entry["mean_of_seats"]
+        lines.append(
+            f"| {layout} | `{rest}` | {both['seeds']} | {steps} | {entry['seat0']['mean']:.1f} / {entry['seat1']['mean']:.1f} "
+            f"| {both['mean']:.1f} {_fmt_ci(both['ci'])} | {_ratio(both)} | {_ratio(recipe) if recipe else 'n/a'} | {gains} |"
+        )
+    return [*lines, ""]
+
+
+def pi0_table(results: dict[str, Any], pretrained: Path) -> list[str]:
+    """The committed pi_0 of each layout: seed 0's PPO_BC (continued where its curve had not plateaued)."""
+    lines = [
+        "## The committed pi_0s (`zoo_configs/pretrained/rlhg-Overcooked-<layout>-v0.zip`)",
+        "",
+        "Seed 0's PPO_BC of each layout, committed by `--commit-pi0` once its curve passes the plateau check of "
+        "`scripts/pretrain_pi0.py` (on its own curve, or on its seeds' mean curve); where it had not, it was continued "
+        "(`--extend`) and the continued agent is committed, scored here with H_proxy as the table's agents are.",
+        "",
+        "| layout | steps | plateau check | H_proxy seat0 / seat1 | mean of seats (95 % CI) | ratio to 2019's PPO_BC |",
+        "|---|---|---|---|---|---|",
+    ]
+    extended = results.get("ppo", {}).get("extended", {}).get("ppo_bc", {})
+    cells = results.get("ppo", {}).get("layouts", {})
+    listed = 0
+    for layout in reference.OLD_NAMES:
+        sidecar_path = pretrained / f"rlhg-Overcooked-{layout}-v0.json"
+        if not sidecar_path.is_file():
+            continue
+        sidecar = json.loads(sidecar_path.read_text())
+        if "trained_by" not in sidecar:
+            continue
+        listed += 1
+        check = sidecar.get("plateau") if sidecar.get("plateau", {}).get("plateaued") else sidecar.get("plateau_over_seeds")
+        verdict = _plateau(check) + ("" if check is sidecar.get("plateau") else " (seeds' mean)")
+        entry = extended.get(layout, {}).get("seed0")
+        if entry is not None:
+            seats = f"{entry['seat0']['mean']:.1f} / {entry['seat1']['mean']:.1f}"
+            both = f"{entry['mean_of_seats']['mean']:.1f} {_fmt_ci(entry['mean_of_seats']['ci'])}"
+            ratio = _ratio(entry["mean_of_seats"])
+        else:
+            row = cells.get(layout, {}).get("ppo_bc+h_proxy", {})
+            if not row:
+                continue
+            s0, s1 = row["seat0"]["per_seed"]["seed0"], row["seat1"]["per_seed"]["seed0"]
+            seats, both = f"{s0:.1f} / {s1:.1f}", f"{(s0 + s1) / 2:.1f}"
+            ratio = f"{(s0 + s1) / 2 / reference.reference_cell(layout, 'ppo_bc+h_proxy')[0]:.2f}"
+        lines.append(f"| {layout} | {sidecar['steps']:,} | {verdict} | {seats} | {both} | {ratio} |")
+    return [*lines, ""] if listed else []
+
+
 def cost_table(results: dict[str, Any]) -> list[str]:
     trained = results.get("ppo", {}).get("training", {})
     if not trained:
@@ -264,7 +335,10 @@ def plot_curves(results: dict[str, Any], path: Path) -> None:
     plt.close(fig)
 
 
-def render(results: dict[str, Any]) -> str:
+def render(results: dict[str, Any], pretrained: Path | None = None) -> str:
+    """The page; ``pretrained``: the folder of the committed pi_0s (default: the checkout's)."""
+    if pretrained is None:
+        from sb3_rlhg.study.runs import PRETRAINED_DIR as pretrained
     lines = [HEADER, "## BC+H_proxy", ""]
     variants = [v for v in results.get("variants", {}) if not v.startswith("seed")]
     for variant in sorted(variants, key=lambda v: (v != "as_2019", v)):
@@ -272,6 +346,8 @@ def render(results: dict[str, Any]) -> str:
     lines += seed_table(results)
     lines += human_table(results)
     lines += ppo_tables(results)
+    lines += variant_table(results)
+    lines += pi0_table(results, pretrained)
     lines += cost_table(results)
     lines += [NOTES.strip(), ""]
     if results.get("ppo"):
@@ -279,10 +355,10 @@ def render(results: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-def write_page(results: dict[str, Any], path: Path) -> None:
+def write_page(results: dict[str, Any], path: Path, pretrained: Path | None = None) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     plot_curves(results, path.parent / CURVES_IMAGE)
-    path.write_text(render(results))
+    path.write_text(render(results, pretrained))
 
 
 NOTES = """
