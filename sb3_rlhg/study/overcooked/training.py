@@ -432,7 +432,7 @@ def commit_pi0(layout: str, out: pathlib.Path, seed: int = 0, force: bool = Fals
         "plateau_over_seeds": over_seeds,
         "curve": curve_data,
     }
-    label = f"Overcooked-{layout}"
+    label = f"Overcooked-{layout}-ppo_bc"  # not the frontier study's earlier pi_0 curve of the same layout
     mean, sem = np.array(curve_data["task_mean"]), np.array(curve_data["task_sem"])
     plot_curve(
         np.array(curve_data["timesteps"]),
