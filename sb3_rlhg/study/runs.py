@@ -222,7 +222,7 @@ def command(run: Run, out: pathlib.Path, scale: float) -> list[str]:
     return cmd
 
 
-def _zoo_outputs(folder: pathlib.Path) -> tuple[pathlib.Path, pathlib.Path]:
+def zoo_outputs(folder: pathlib.Path) -> tuple[pathlib.Path, pathlib.Path]:
     """The resolved ``config.yml`` rl-zoo3 wrote into the run folder and the model zip it saved beside it."""
     configs = sorted(folder.glob("*/*/*/config.yml"))
     if len(configs) != 1:
@@ -232,6 +232,14 @@ def _zoo_outputs(folder: pathlib.Path) -> tuple[pathlib.Path, pathlib.Path]:
     if not model.is_file():
         raise RuntimeError(f"rl-zoo3 left no model {model}")
     return configs[0], model
+
+
+def run_logged(cmd: list[str], folder: pathlib.Path) -> None:
+    """Run ``cmd`` from the checkout with its output in ``folder/train.log``; a failure names the folder and the log."""
+    with open(folder / "train.log", "w") as log:
+        result = subprocess.run(cmd, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT)
+    if result.returncode != 0:
+        raise RuntimeError(f"run {folder} failed (exit {result.returncode}); see {folder / 'train.log'}")
 
 
 def train(run: Run, out: pathlib.Path, scale: float) -> None:
@@ -250,11 +258,8 @@ def train(run: Run, out: pathlib.Path, scale: float) -> None:
     cmd = command(run, out, scale)
     print(f"[{time.strftime('%H:%M:%S')}] {run.game} seed {run.seed} {run.name}: {' '.join(cmd[1:])}", flush=True)
     start = time.time()
-    with open(folder / "train.log", "w") as log:
-        result = subprocess.run(cmd, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT)
-    if result.returncode != 0:
-        raise RuntimeError(f"run {folder} failed (exit {result.returncode}); see {folder / 'train.log'}")
-    config_path, model = _zoo_outputs(folder)
+    run_logged(cmd, folder)
+    config_path, model = zoo_outputs(folder)
     record.update(command=cmd, seconds=round(time.time() - start), machine=machine())
     record.update(model=str(model.relative_to(folder)), config=str(config_path.relative_to(folder)))
     write_json_atomic(folder / RUN_RECORD, record)

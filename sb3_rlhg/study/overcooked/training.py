@@ -20,7 +20,6 @@ import dataclasses
 import json
 import pathlib
 import shutil
-import subprocess
 import sys
 import time
 from dataclasses import dataclass
@@ -29,7 +28,7 @@ import numpy as np
 
 from sb3_rlhg.files import write_json_atomic
 from sb3_rlhg.study.machine import machine
-from sb3_rlhg.study.runs import ROOT
+from sb3_rlhg.study.runs import ROOT, run_logged, zoo_outputs
 
 #: the benchmark's zoo hyperparameters, one entry per layout
 CONFIG = ROOT / "zoo_configs" / "overcooked" / "ppo.yml"
@@ -117,10 +116,8 @@ class TrainJob:
 
 
 def model_path(job: TrainJob, out: pathlib.Path) -> pathlib.Path:
-    if job.method == "ppo_sp":
-        return job.folder(out) / "model.zip"
-    name = job.env_id.replace("/", "-")
-    return job.folder(out) / "ppo" / f"{name}_1" / f"{name}.zip"
+    """The trained model: PPO_SP's own save, or the zip the zoo run left (found beside its ``config.yml``)."""
+    return job.folder(out) / "model.zip" if job.method == "ppo_sp" else zoo_outputs(job.folder(out))[1]
 
 
 def curve(job: TrainJob, out: pathlib.Path) -> dict:
@@ -155,10 +152,7 @@ def train(job: TrainJob, out: pathlib.Path) -> dict:
     else:
         cmd = job.zoo_command(out)
         print(f"[{time.strftime('%H:%M:%S')}] {job.method} {job.layout} seed {job.seed}: {' '.join(cmd[1:])}", flush=True)
-        with open(folder / "train.log", "w") as log:
-            result = subprocess.run(cmd, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT)
-        if result.returncode != 0:
-            raise RuntimeError(f"run {folder} failed (exit {result.returncode}); see {folder / 'train.log'}")
+        run_logged(cmd, folder)
     record = {"job": dataclasses.asdict(job), "command": cmd, "seconds": round(time.time() - start), "machine": machine()}
     record.update(model=str(model_path(job, out).relative_to(folder)), curve=curve(job, out))
     write_json_atomic(folder / RUN_RECORD, record)
@@ -190,12 +184,8 @@ def extend(job: TrainJob, out: pathlib.Path, steps: int) -> dict:
     cmd += ["-i", str(job.folder(out) / base["model"])]
     print(f"[{time.strftime('%H:%M:%S')}] {job.method} {job.layout} seed {job.seed}: {steps} more steps", flush=True)
     start = time.time()
-    with open(folder / "train.log", "w") as log:
-        result = subprocess.run(cmd, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT)
-    if result.returncode != 0:
-        raise RuntimeError(f"run {folder} failed (exit {result.returncode}); see {folder / 'train.log'}")
-    name = job.env_id.replace("/", "-")
-    model = folder / "ppo" / f"{name}_1" / f"{name}.zip"
+    run_logged(cmd, folder)
+    model = zoo_outputs(folder)[1]
     evaluations = np.load(model.parent / "evaluations.npz")
     results = evaluations["results"]
     timesteps = np.concatenate([base["curve"]["timesteps"], evaluations["timesteps"] + base["curve"]["timesteps"][-1]])
