@@ -146,5 +146,9 @@ def test_an_extended_run_continues_the_curve_and_becomes_the_committed_pi0(train
     monkeypatch.setattr(training, "ROOT", tmp_path)
     sidecar = training.commit_pi0("random0", out, force=True)
     assert sidecar["steps"] == 9600 and sidecar["plateau_over_seeds"] is None
+    chained = training.extend(job, out, 6400)  # on from the 3,200-step extension, not from the run
+    assert chained["curve"]["timesteps"][: len(record["curve"]["timesteps"])] == record["curve"]["timesteps"]
+    assert chained["curve"]["timesteps"][-1] == 6400 + 6400 and len(chained["segments"]) == 2
+    assert chained["base_seconds"] == record["seconds"] + record["base_seconds"]
     with pytest.raises(ValueError, match="only the zoo runs"):
         training.extend(jobs[1], out, 3200)

@@ -164,25 +164,30 @@ def extension_folder(job: TrainJob, out: pathlib.Path, steps: int) -> pathlib.Pa
 
 
 def extend(job: TrainJob, out: pathlib.Path, steps: int) -> dict:
-    """Continue the finished zoo run of ``job`` for ``steps`` more steps (the zoo's ``-i``; the learning rate is
-    constant, so this is training on) into its own folder, unless done; its record holds the whole curve (the run's
-    evaluations, then the continuation's, shifted by the run's steps) and its plateau check."""
+    """Train ``job``'s zoo run on to ``steps`` steps beyond its own (the zoo's ``-i``; the learning rate is constant, so
+    this is training on) into ``extend_<steps>``, unless done: from its longest finished extension short of that, or
+    from the run itself. Its record holds the whole curve (the evaluations of each segment shifted by the steps
+    before it), its plateau check and the wall time of all its segments."""
     from sb3_rlhg.study.pretrain import plateau
 
     if job.method == "ppo_sp":
         raise ValueError("only the zoo runs (ppo_bc, ppo_hp) can be extended")
-    base = train(job, out)
+    train(job, out)
     folder = extension_folder(job, out, steps)
     if (folder / RUN_RECORD).is_file():
         return json.loads((folder / RUN_RECORD).read_text())
+    start_folder = longest(job, out, below=steps)
+    base = json.loads((start_folder / RUN_RECORD).read_text())
+    done = base.get("extended_by", 0)
     if folder.exists():
         shutil.rmtree(folder)
     folder.mkdir(parents=True)
-    longer = dataclasses.replace(job, steps=steps, seed=job.seed + 1)  # its own seed, as pretrain_pi0's --extend
+    # each segment its own seed, as pretrain_pi0's --extend
+    longer = dataclasses.replace(job, steps=steps - done, seed=job.seed + 1 + len(base.get("segments", [])))
     cmd = longer.zoo_command(out)
     cmd[cmd.index("-f") + 1] = str(folder)
-    cmd += ["-i", str(job.folder(out) / base["model"])]
-    print(f"[{time.strftime('%H:%M:%S')}] {job.method} {job.layout} seed {job.seed}: {steps} more steps", flush=True)
+    cmd += ["-i", str(start_folder / base["model"])]
+    print(f"[{time.strftime('%H:%M:%S')}] {job.method} {job.layout} seed {job.seed}: to {steps} more steps", flush=True)
     start = time.time()
     run_logged(cmd, folder)
     model = zoo_outputs(folder)[1]
@@ -194,7 +199,9 @@ def extend(job: TrainJob, out: pathlib.Path, steps: int) -> dict:
     whole = {"timesteps": timesteps.tolist(), "task_mean": mean.tolist(), "task_sem": sem.tolist()}
     whole["plateau"] = plateau(timesteps, mean)
     record = {"job": dataclasses.asdict(job), "extended_by": steps, "command": cmd, "seconds": round(time.time() - start)}
-    record.update(machine=machine(), model=str(model.relative_to(folder)), curve=whole, base_seconds=base["seconds"])
+    record["segments"] = [*base.get("segments", []), {"from": str(start_folder), "steps": steps - done}]
+    earlier = base["seconds"] + base.get("base_seconds", 0)
+    record.update(machine=machine(), model=str(model.relative_to(folder)), curve=whole, base_seconds=earlier)
     write_json_atomic(folder / RUN_RECORD, record)
     return record
 
@@ -354,9 +361,14 @@ def seeds_plateau(layout: str, out: pathlib.Path, method: str = "ppo_bc") -> dic
     return {**plateau(np.array(curves[0]["timesteps"]), mean), "seeds": len(curves)}
 
 
-def longest(job: TrainJob, out: pathlib.Path) -> pathlib.Path:
-    """The folder of ``job``'s longest finished training: its run, or its longest finished :func:`extend`."""
-    extended = [f for f in job.folder(out).glob("extend_*") if (f / RUN_RECORD).is_file()]
+def longest(job: TrainJob, out: pathlib.Path, below: float = float("inf")) -> pathlib.Path:
+    """The folder of ``job``'s longest finished training: its run, or its longest finished :func:`extend` (of fewer
+    than ``below`` extra steps)."""
+    extended = [
+        f
+        for f in job.folder(out).glob("extend_*")
+        if (f / RUN_RECORD).is_file() and int(f.name.removeprefix("extend_")) < below
+    ]
     return max(extended, key=lambda f: int(f.name.removeprefix("extend_")), default=job.folder(out))
 
 
@@ -375,7 +387,7 @@ def extensions(jobs: list[TrainJob], out: pathlib.Path) -> dict:
         pairing = METHODS[job.method]["pairing"]
         entry = {
             "steps": record["curve"]["timesteps"][-1],
-            "train_seconds": record["seconds"],
+            "train_seconds": record["seconds"] + record.get("base_seconds", 0),
             "plateau": record["curve"]["plateau"],
         }
         for seat, rewards in (
