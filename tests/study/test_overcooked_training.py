@@ -1,6 +1,7 @@
 """The Overcooked benchmark's PPO jobs: a tiny PPO_BC and PPO_SP run trained, scored with H_proxy in both seats,
 collected into the table's cells, resumed without retraining, and committed as a pi_0 a user loads."""
 
+import dataclasses
 import json
 
 import numpy as np
@@ -70,6 +71,13 @@ def test_a_finished_job_is_kept_and_a_killed_one_is_trained_again(trained, tmp_p
     training.train(killed, tmp_path)
     assert not (killed.folder(tmp_path) / "leftover.txt").exists()
     assert (killed.folder(tmp_path) / training.RUN_RECORD).is_file()
+
+
+def test_a_finished_run_of_another_recipe_is_refused_not_taken(trained):
+    out, jobs = trained
+    longer = dataclasses.replace(jobs[0], steps=jobs[0].steps * 2)
+    with pytest.raises(ValueError, match="another job.*'steps': 6400.*--train-out"):
+        training.train(longer, out)
 
 
 def test_collect_fills_the_cells_of_the_table_and_the_costs(trained):

@@ -261,7 +261,13 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         parser.error(f"unknown method(s) {unknown_methods}: expected some of {list(training.METHODS)}")
     train_jobs = [
         training.TrainJob(
-            method, layout, seed, args.steps or training.METHODS[method]["steps"], games=args.games, variant=args.train_variant
+            method,
+            layout,
+            seed,
+            args.steps or training.METHODS[method]["steps"],
+            eval_freq=training.METHODS[method]["eval_freq"],
+            games=args.games,
+            variant=args.train_variant,
         )
         for method in args.methods
         for layout in layouts

@@ -33,19 +33,28 @@ from sb3_rlhg.study.runs import ROOT, run_logged, zoo_outputs
 #: the benchmark's zoo hyperparameters, one entry per layout
 CONFIG = ROOT / "zoo_configs" / "overcooked" / "ppo.yml"
 #: method -> the env kwargs that replace the YAML's (the training partner), its training steps (over all envs or
-#: slots), the pairing it fills in the table
+#: slots) and the steps between its evaluations, the pairing it fills in the table
 METHODS = {
     "ppo_bc": {
         "env_kwargs": {"partner": "bc", "reward_shaping": 1.0, "random_seats": True},
         "steps": 600_000,
+        "eval_freq": 50_000,
         "pairing": "ppo_bc+h_proxy",
     },
     "ppo_hp": {
         "env_kwargs": {"partner": "h_proxy", "reward_shaping": 1.0, "random_seats": True},
         "steps": 600_000,
+        "eval_freq": 50_000,
         "pairing": "ppo_hp+h_proxy",
     },
-    "ppo_sp": {"env_kwargs": {"reward_shaping": 1.0}, "steps": 600_000, "pairing": "ppo_sp+h_proxy"},
+    # Self-play's two seats are both samples of one game step: 3M samples are 1.5M game steps. At 600k its self-play
+    # curve was still climbing steeply on every layout (docs/overcooked_benchmark.md).
+    "ppo_sp": {
+        "env_kwargs": {"reward_shaping": 1.0},
+        "steps": 3_000_000,
+        "eval_freq": 100_000,
+        "pairing": "ppo_sp+h_proxy",
+    },
 }
 #: variant -> what it changes (``params``: zoo ``-params`` overrides) and why: the measured explanations of the page
 VARIANTS = {
@@ -140,7 +149,13 @@ def train(job: TrainJob, out: pathlib.Path) -> dict:
     """Train ``job`` unless its ``run.json`` is there (a folder without one is cleared first); its record."""
     folder = job.folder(out)
     if (folder / RUN_RECORD).is_file():
-        return json.loads((folder / RUN_RECORD).read_text())
+        record = json.loads((folder / RUN_RECORD).read_text())
+        if record["job"] != dataclasses.asdict(job):
+            raise ValueError(
+                f"{folder} holds a finished run of another job ({record['job']}), not of {dataclasses.asdict(job)}: "
+                "give the benchmark another --train-out, or move that folder away"
+            )
+        return record
     if folder.exists():  # killed half-way: start again from nothing
         shutil.rmtree(folder)
     folder.mkdir(parents=True)
