@@ -154,6 +154,12 @@ def test_an_extended_run_continues_the_curve_and_becomes_the_committed_pi0(train
     monkeypatch.setattr(training, "ROOT", tmp_path)
     sidecar = training.commit_pi0("random0", out, force=True)
     assert sidecar["steps"] == 9600 and sidecar["plateau_over_seeds"] is None
+    from sb3_rlhg.study.overcooked.page import pi0_table
+
+    table = pi0_table({"ppo": {"extended": found}}, tmp_path / "pretrained")
+    assert [line for line in table if line.startswith("| random0 |")][0].startswith("| random0 | 9,600 |")
+    assert "![random0 pi_0 curve](results/images/pi0_Overcooked-random0-ppo_bc.png)" in table
+    assert (tmp_path / "docs" / "results" / "images" / "pi0_Overcooked-random0-ppo_bc.png").stat().st_size > 0
     chained = training.extend(job, out, 6400)  # on from the 3,200-step extension, not from the run
     assert chained["curve"]["timesteps"][: len(record["curve"]["timesteps"])] == record["curve"]["timesteps"]
     assert chained["curve"]["timesteps"][-1] == 6400 + 6400 and len(chained["segments"]) == 2

@@ -239,7 +239,7 @@ def pi0_table(results: dict[str, Any], pretrained: Path) -> list[str]:
     ]
     extended = results.get("ppo", {}).get("extended", {}).get("ppo_bc", {})
     cells = results.get("ppo", {}).get("layouts", {})
-    listed = 0
+    listed, curves = 0, []
     for layout in reference.OLD_NAMES:
         sidecar_path = pretrained / f"rlhg-Overcooked-{layout}-v0.json"
         if not sidecar_path.is_file():
@@ -263,7 +263,12 @@ def pi0_table(results: dict[str, Any], pretrained: Path) -> list[str]:
             seats, both = f"{s0:.1f} / {s1:.1f}", f"{(s0 + s1) / 2:.1f}"
             ratio = f"{(s0 + s1) / 2 / reference.reference_cell(layout, 'ppo_bc+h_proxy')[0]:.2f}"
         lines.append(f"| {layout} | {sidecar['steps']:,} | {verdict} | {seats} | {both} | {ratio} |")
-    return [*lines, ""] if listed else []
+        curves.append(f"![{layout} pi_0 curve](results/images/pi0_Overcooked-{layout}-ppo_bc.png)")
+    return (
+        [*lines, "", "Their whole training curves (return with the BC partner), continuations included:", "", *curves, ""]
+        if listed
+        else []
+    )
 
 
 def cost_table(results: dict[str, Any]) -> list[str]:
