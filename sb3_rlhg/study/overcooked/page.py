@@ -451,16 +451,18 @@ Read in human_aware_rl (master: `ppo/ppo.py`'s defaults, `experiments/ppo_{bc,sp
 
 1. **Seats: as 2019.** One agent plays both seats: each episode the seats swap cooks with probability 1/2
    (`random_seats`, as overcooked-ai's gym env drew `agent_idx`). PPO_SP's two seats are both the learner (our
-   SuperSuit path, `wrappers.vec.make_vec_env`: each game gives a sample per seat, so its 600k samples are 300k game
-   steps; 2019 trained on one seat's samples).
+   SuperSuit path, `wrappers.vec.make_vec_env`: each game step gives a sample per seat, so its 3M samples are 1.5M
+   game steps; 2019 trained on one seat's samples).
 2. **Observations: not as 2019.** 2019's PPO saw the lossless 26-layer masks through 3 convolutions of 25 filters
    and 3 hidden layers of 64 (`NETWORK_TYPE="conv_and_mlp"`). Ours see the 96 features through SB3's 64-64 MLP,
    the clones' observation, so that PPO_BC can start from the BC clone; those features do not see objects on
    counters (`counter_goals=False`). On random0 (forced_coordination) every onion and dish goes to the other cook
    over a counter.
 3. **Start: from the BC clone** (PPO_BC and PPO_Hp; 2019 trained from scratch). PPO_SP starts from scratch.
-4. **Steps: far fewer.** Ours: 600k samples per run. 2019's PPO_BC: 8e6 (cramped_room), 1e7 (asymmetric_advantages),
-   1.6e7 (coordination_ring), 9e6 (random0), 1.2e7 (random3); PPO_SP: 6e6, 7e6, 1e7, 7.5e6, 8e6.
+4. **Steps: far fewer.** Ours: PPO_BC and PPO_Hp 600k samples per run (seed 0 of PPO_BC continued on some
+   layouts: the pi_0 table), PPO_SP 3M samples (at 600k its self-play curve still climbed on every layout). 2019's
+   PPO_BC: 8e6 (cramped_room), 1e7 (asymmetric_advantages), 1.6e7 (coordination_ring), 9e6 (random0), 1.2e7
+   (random3); PPO_SP: 6e6, 7e6, 1e7, 7.5e6, 8e6. The training curves above show where each run stood.
 5. **Hyperparameters.** 2019: learning rate 1e-3 (1.5e-3 on random0 and random3, 6e-4 to 8e-4 for some PPO_SP),
    annealed; 12,000 samples per update, 8 epochs of 6-15 minibatches; entropy 0.1; clip 0.05; gradient norm 0.1;
    lambda 0.98; the shaped reward annealed to 0 over 1e6-6e6 steps; and PPO_BC's partner annealed from the agent

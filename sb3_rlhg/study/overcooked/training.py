@@ -28,6 +28,7 @@ import numpy as np
 
 from sb3_rlhg.files import write_json_atomic
 from sb3_rlhg.study.machine import machine
+from sb3_rlhg.study.overcooked.self_play import train_self_play
 from sb3_rlhg.study.runs import ROOT, run_logged, zoo_outputs
 
 #: the benchmark's zoo hyperparameters, one entry per layout
@@ -163,7 +164,7 @@ def train(job: TrainJob, out: pathlib.Path) -> dict:
     if job.method == "ppo_sp":
         cmd = None
         print(f"[{time.strftime('%H:%M:%S')}] {job.method} {job.layout} seed {job.seed}: self-play", flush=True)
-        train_self_play(job, out)
+        train_self_play(job, folder, CONFIG, METHODS["ppo_sp"]["env_kwargs"])
     else:
         cmd = job.zoo_command(out)
         print(f"[{time.strftime('%H:%M:%S')}] {job.method} {job.layout} seed {job.seed}: {' '.join(cmd[1:])}", flush=True)
@@ -219,59 +220,6 @@ def extend(job: TrainJob, out: pathlib.Path, steps: int) -> dict:
     record.update(machine=machine(), model=str(model.relative_to(folder)), curve=whole, base_seconds=earlier)
     write_json_atomic(folder / RUN_RECORD, record)
     return record
-
-
-def self_play_hyperparameters(layout: str) -> tuple[dict, int]:
-    """PPO's arguments for self-play and its number of slots: the layout's entry of :data:`CONFIG` without what only
-    the zoo's single-agent runs use (the env, the BC start, the evaluation mode), and its ``n_envs``."""
-    from sb3_rlhg.experiment import zoo_entry
-
-    entry = zoo_entry(CONFIG, f"rlhg/Overcooked-{layout}-v0")
-    dropped = ("n_envs", "n_timesteps", "env_kwargs", "init_policy_from", "eval_deterministic", "policy")
-    return {key: value for key, value in entry.items() if key not in dropped}, entry["n_envs"]
-
-
-def self_play_games(policy: object, layout: str, games: int, seed: int) -> np.ndarray:
-    """``games`` games of ``policy`` (sampling) with itself; the team's reward per game (20 a soup)."""
-    from sb3_rlhg.study.overcooked.pairings import play_games
-    from wrappers.partners.policy import PolicyPartner
-
-    players = (PolicyPartner(policy, deterministic=False), PolicyPartner(policy, deterministic=False))
-    return play_games(layout, players, games, seed)
-
-
-def train_self_play(job: TrainJob, out: pathlib.Path) -> None:
-    """PPO_SP: SB3's PPO on :func:`wrappers.vec.make_vec_env` over the layout's two-seat env (one slot per seat and
-    game, parameters shared), evaluated every ``eval_freq`` steps by ``eval_episodes`` games of self-play."""
-    import torch as th
-    from stable_baselines3 import PPO
-    from stable_baselines3.common.callbacks import BaseCallback, EveryNTimesteps
-
-    from wrappers.overcooked.env import OvercookedParallelEnv
-    from wrappers.vec import make_vec_env
-
-    th.set_num_threads(1)
-    folder = job.folder(out)
-    params, slots = self_play_hyperparameters(job.layout)
-    env_kwargs = {"layout": job.layout, **METHODS["ppo_sp"]["env_kwargs"]}
-    env = make_vec_env(OvercookedParallelEnv, n_envs=slots // 2, seed=job.seed, env_kwargs=env_kwargs)
-    model = PPO("MlpPolicy", env, seed=job.seed, device="cpu", verbose=0, **params)
-    timesteps, results = [], []
-
-    class Evaluate(BaseCallback):
-        def _on_step(self) -> bool:
-            seed = 50_000 + 1_000 * len(timesteps) + job.seed
-            results.append(self_play_games(model.policy, job.layout, job.eval_episodes, seed) / 20.0)
-            timesteps.append(model.num_timesteps)
-            with open(folder / "train.log", "a") as log:  # the zoo runs' train.log has the same line
-                print(f"Eval num_timesteps={model.num_timesteps}, self-play soups={results[-1].mean():.2f}", file=log)
-            model.policy.set_training_mode(False)  # as SB3 leaves it between updates
-            return True
-
-    model.learn(job.steps, callback=EveryNTimesteps(job.eval_freq, Evaluate()))
-    model.save(folder / "model.zip")
-    np.savez(folder / "evaluations.npz", timesteps=np.array(timesteps), results=np.array(results))
-    env.close()
 
 
 def evaluate(job: TrainJob, out: pathlib.Path, folder: pathlib.Path | None = None) -> dict:

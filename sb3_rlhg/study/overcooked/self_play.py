@@ -1,0 +1,65 @@
+"""PPO_SP of the Overcooked benchmark: SB3's PPO in self-play, both seats the learner, through this project's SuperSuit
+path (:func:`wrappers.vec.make_vec_env`: one slot per seat and game, the parameters shared), from scratch as Carroll
+et al. 2019 trained it, with the zoo entry's hyperparameters; its curve is self-play's soups."""
+
+from __future__ import annotations
+
+import pathlib
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from sb3_rlhg.study.overcooked.training import TrainJob
+
+
+def self_play_hyperparameters(config: pathlib.Path, layout: str) -> tuple[dict, int]:
+    """PPO's arguments for self-play and its number of slots: the layout's entry of the zoo file ``config`` without
+    what only the zoo's single-agent runs use (the env, the BC start, the evaluation mode), and its ``n_envs``."""
+    from sb3_rlhg.experiment import zoo_entry
+
+    entry = zoo_entry(config, f"rlhg/Overcooked-{layout}-v0")
+    dropped = ("n_envs", "n_timesteps", "env_kwargs", "init_policy_from", "eval_deterministic", "policy")
+    return {key: value for key, value in entry.items() if key not in dropped}, entry["n_envs"]
+
+
+def self_play_games(policy: object, layout: str, games: int, seed: int) -> np.ndarray:
+    """``games`` games of ``policy`` (sampling) with itself; the team's reward per game (20 a soup)."""
+    from sb3_rlhg.study.overcooked.pairings import play_games
+    from wrappers.partners.policy import PolicyPartner
+
+    players = (PolicyPartner(policy, deterministic=False), PolicyPartner(policy, deterministic=False))
+    return play_games(layout, players, games, seed)
+
+
+def train_self_play(job: TrainJob, folder: pathlib.Path, config: pathlib.Path, env_kwargs: dict) -> None:
+    """Train ``job`` into ``folder`` (``model.zip``, ``evaluations.npz``, ``train.log``), its env ``env_kwargs``,
+    evaluated every ``job.eval_freq`` steps by ``job.eval_episodes`` games of self-play."""
+    import torch as th
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.callbacks import BaseCallback, EveryNTimesteps
+
+    from wrappers.overcooked.env import OvercookedParallelEnv
+    from wrappers.vec import make_vec_env
+
+    th.set_num_threads(1)
+    params, slots = self_play_hyperparameters(config, job.layout)
+    env_kwargs = {"layout": job.layout, **env_kwargs}
+    env = make_vec_env(OvercookedParallelEnv, n_envs=slots // 2, seed=job.seed, env_kwargs=env_kwargs)
+    model = PPO("MlpPolicy", env, seed=job.seed, device="cpu", verbose=0, **params)
+    timesteps, results = [], []
+
+    class Evaluate(BaseCallback):
+        def _on_step(self) -> bool:
+            seed = 50_000 + 1_000 * len(timesteps) + job.seed
+            results.append(self_play_games(model.policy, job.layout, job.eval_episodes, seed) / 20.0)
+            timesteps.append(model.num_timesteps)
+            with open(folder / "train.log", "a") as log:  # the zoo runs' train.log has the same line
+                print(f"Eval num_timesteps={model.num_timesteps}, self-play soups={results[-1].mean():.2f}", file=log)
+            model.policy.set_training_mode(False)  # as SB3 leaves it between updates
+            return True
+
+    model.learn(job.steps, callback=EveryNTimesteps(job.eval_freq, Evaluate()))
+    model.save(folder / "model.zip")
+    np.savez(folder / "evaluations.npz", timesteps=np.array(timesteps), results=np.array(results))
+    env.close()
