@@ -405,7 +405,7 @@ def commit_pi0(layout: str, out: pathlib.Path, seed: int = 0, force: bool = Fals
         sem,
         check,
         ROOT / RESULTS_PAGES / IMAGES / f"pi0_{label}.png",
-        f"{label} PPO_BC pi_0",
+        f"{layout} PPO_BC pi_0",  # the plot adds its plateau verdict: a short title fits
     )
     target = PRETRAINED_DIR / f"{job.env_id.replace('/', '-')}.zip"
     with atomic_open(target, "wb") as file:  # a reader never sees half a zip
