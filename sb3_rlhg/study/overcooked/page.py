@@ -474,4 +474,21 @@ Read in human_aware_rl (master: `ppo/ppo.py`'s defaults, `experiments/ppo_{bc,sp
    training (`best=True` in `run_all_ppo_bc_experiments`); ours is the final one.
 7. **The same:** the scoring (100 games per seat with H_proxy, both sampling, H_proxy unblocking when stuck, 400
    steps), the dynamics, the clones' training data.
+
+## Where a PPO cell misses, measured (2026-12-22, seed 0 unless said)
+
+- **PPO_BC on random0** (0.61 at 600k steps over 3 seeds): its curves still rose at 600k (last quarter +4.6 %,
+  +19.9 %, +31.6 % on the quarter before, seeds 0-2). Seed 0 continued (`--extend`, the pi_0 table): with H_proxy
+  57.2 at 1.2M steps, 71.2 (1.05x of 2019's 67.9) at 2.4M, 79.4 (1.17x) at 4.8M, where it plateaued (+1.5 %).
+  The miss is the steps: 2019 trained 9e6. On the other four layouts PPO_BC is 1.09-1.95x of 2019's, not
+  investigated.
+- **PPO_SP** (one seed so far; 2 of 5 layouts within 20 % at 600k and at 3M samples; the 600k runs:
+  `--methods ppo_sp --seeds 0 --steps 600000 --train-out runs/overcooked_benchmark_sp600k`): with H_proxy, 600k /
+  3M samples, ratio to 2019 in brackets: cramped_room 89.8 (0.86) / 66.4 (0.64), asymmetric_advantages 69.5 (0.99) /
+  59.8 (0.85), coordination_ring 31.0 (0.44) / 40.0 (0.57), random0 19.0 (0.62) / 29.2 (0.96), random3 1.4 (0.04) /
+  1.0 (0.03). On cramped_room training longer raised self-play's soups (6.5 a game at 600k, 11.0 from 0.9M on)
+  and lowered the score with H_proxy: self-play's conventions drift from the human's. On random3 self-play never
+  found a soup in 3M samples (its self-play curve is 0 throughout). 2019's PPO_SP differs in what item 5 lists
+  (entropy 0.1 against our 0.01, the shaped reward annealed to 0, larger updates) and in training on one seat's
+  samples (item 1); none of these is measured here yet, so the SP cells are not explained beyond the steps.
 """
