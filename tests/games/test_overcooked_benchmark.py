@@ -64,6 +64,7 @@ def test_games_are_reproducible_and_the_statistics_bracket_the_mean():
 def test_the_benchmark_writes_cells_resumes_and_writes_the_page(tmp_path, capsys):
     out, page = tmp_path / "bench.json", tmp_path / "bench.md"
     argv = ["--layout", "random0", "--variant", "as_2019", "--games", "2", "--out", str(out), "--page", str(page)]
+    argv += ["--methods", "--train-out", str(tmp_path / "runs")]  # no PPO jobs: their own tests train tiny ones
     cli.main(argv)
     saved = json.loads(out.read_text())
     cell = saved["layouts"]["random0"]["bc+h_proxy"]["seat0"]
