@@ -482,7 +482,8 @@ Read in human_aware_rl (master: `ppo/ppo.py`'s defaults, `experiments/ppo_{bc,sp
   57.2 at 1.2M steps, 71.2 (1.05x of 2019's 67.9) at 2.4M, 79.4 (1.17x) at 4.8M, where it plateaued (+1.5 %).
   The miss is the steps: 2019 trained 9e6. On the other four layouts PPO_BC is 1.09-1.95x of 2019's, not
   investigated.
-- **PPO_SP** (one seed so far; 2 of 5 layouts within 20 % at 600k and at 3M samples; the 600k runs:
+- **PPO_SP** (seed 0; at 3M seed 1 also on cramped_room, 43.4, and asymmetric_advantages, 67.8; seed 0 puts 2 of
+  5 layouts within 20 % at 600k and at 3M samples; the 600k runs:
   `--methods ppo_sp --seeds 0 --steps 600000 --train-out runs/overcooked_benchmark_sp600k`): with H_proxy, 600k /
   3M samples, ratio to 2019 in brackets: cramped_room 89.8 (0.86) / 66.4 (0.64), asymmetric_advantages 69.5 (0.99) /
   59.8 (0.85), coordination_ring 31.0 (0.44) / 40.0 (0.57), random0 19.0 (0.62) / 29.2 (0.96), random3 1.4 (0.04) /
