@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from sb3_rlhg.study.overcooked import reference
-from sb3_rlhg.study.overcooked.training import base_pairing
+from sb3_rlhg.study.overcooked.training import base_pairing, pi0_curve_image
 
 TARGET = 0.15  # BC+H_proxy within 15 % of 2019's mean of the two seats
 
@@ -263,7 +263,8 @@ def pi0_table(results: dict[str, Any], pretrained: Path) -> list[str]:
             seats, both = f"{s0:.1f} / {s1:.1f}", f"{(s0 + s1) / 2:.1f}"
             ratio = f"{(s0 + s1) / 2 / reference.reference_cell(layout, 'ppo_bc+h_proxy')[0]:.2f}"
         lines.append(f"| {layout} | {sidecar['steps']:,} | {verdict} | {seats} | {both} | {ratio} |")
-        curves.append(f"![{layout} pi_0 curve](results/images/pi0_Overcooked-{layout}-ppo_bc.png)")
+        image = pi0_curve_image(layout).relative_to("docs")  # the page sits in docs/
+        curves.append(f"![{layout} pi_0 curve]({image.as_posix()})")
     return (
         [*lines, "", "Their whole training curves (return with the BC partner), continuations included:", "", *curves, ""]
         if listed

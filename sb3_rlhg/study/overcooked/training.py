@@ -364,13 +364,20 @@ def extensions(jobs: list[TrainJob], out: pathlib.Path) -> dict:
     return found
 
 
+def pi0_curve_image(layout: str) -> pathlib.Path:
+    """Where :func:`commit_pi0` draws ``layout``'s pi_0 curve, from the checkout's root (named apart from the frontier
+    study's earlier pi_0 curve of the same layout)."""
+    from sb3_rlhg.study.publish import IMAGES, RESULTS_PAGES
+
+    return RESULTS_PAGES / IMAGES / f"pi0_Overcooked-{layout}-ppo_bc.png"
+
+
 def commit_pi0(layout: str, out: pathlib.Path, seed: int = 0, force: bool = False) -> dict:
     """Commit the ``ppo_bc`` agent of ``layout`` and ``seed`` as the layout's pi_0 (``zoo_configs/pretrained``), with
     its curve and plateau checks in the JSON beside it, if its own curve or the mean curve of its seeds
     (:func:`seeds_plateau`) plateaued (or ``force``)."""
     from sb3_rlhg.files import atomic_open
     from sb3_rlhg.study.pretrain import plot_curve
-    from sb3_rlhg.study.publish import IMAGES, RESULTS_PAGES
     from sb3_rlhg.study.runs import PRETRAINED_DIR
 
     job = TrainJob("ppo_bc", layout, seed)
@@ -397,14 +404,13 @@ def commit_pi0(layout: str, out: pathlib.Path, seed: int = 0, force: bool = Fals
         "plateau_over_seeds": over_seeds,
         "curve": curve_data,
     }
-    label = f"Overcooked-{layout}-ppo_bc"  # not the frontier study's earlier pi_0 curve of the same layout
     mean, sem = np.array(curve_data["task_mean"]), np.array(curve_data["task_sem"])
     plot_curve(
         np.array(curve_data["timesteps"]),
         mean,
         sem,
         check,
-        ROOT / RESULTS_PAGES / IMAGES / f"pi0_{label}.png",
+        ROOT / pi0_curve_image(layout),
         f"{layout} PPO_BC pi_0",  # the plot adds its plateau verdict: a short title fits
     )
     target = PRETRAINED_DIR / f"{job.env_id.replace('/', '-')}.zip"
