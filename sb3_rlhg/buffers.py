@@ -34,6 +34,7 @@ class HumanSamples(NamedTuple):
     human_returns: th.Tensor  # (batch, K) target of V_H
     gains: th.Tensor  # (batch, K) Δ, target of V_ω where positive
     human_present: th.Tensor  # (batch,)
+    primitive_features: th.Tensor  # (batch, trunk_dim) the frozen V_φ trunk's features, V_ω's input
 
 
 class RLHGRolloutBufferSamples(NamedTuple):
@@ -48,13 +49,14 @@ class RLHGRolloutBufferSamples(NamedTuple):
     human_returns: th.Tensor
     gains: th.Tensor
     human_present: th.Tensor
+    primitive_features: th.Tensor
 
 
 class HumanBuffer:
     """
     What RLHG adds to an SB3 rollout buffer (a mixin placed before it, e.g. ``RolloutBuffer`` or sb3-contrib's
-    ``RecurrentRolloutBuffer``): per step, the human reward ``r^H`` (K goals), whether the human was present, and
-    the human value estimates ``V_H``, ``V_φ``, ``V_ω``.
+    ``RecurrentRolloutBuffer``): per step, the human reward ``r^H`` (K goals), whether the human was present, the
+    human value estimates ``V_H``, ``V_φ``, ``V_ω``, and the ``V_φ`` trunk features that ``V_ω`` reads.
 
     The task part (rewards, values, GAE) is SB3's unchanged. ``compute_human_returns_and_advantage``
     then adds the human-centred advantage to ``advantages`` (never to ``returns``: the task critic
@@ -66,7 +68,8 @@ class HumanBuffer:
     (other parameters: the buffer's own)
     """
 
-    #: the minibatch type: the buffer's own fields plus ``human_returns``, ``gains``, ``human_present``
+    #: the minibatch type: the buffer's own fields plus ``human_returns``, ``gains``, ``human_present``,
+    #: ``primitive_features``
     samples_class: ClassVar[type | None] = None
     _PER_GOAL = ("human_values", "primitive_values", "gain_values", "human_returns", "human_advantages", "gains")
     human_rewards: np.ndarray
@@ -77,6 +80,7 @@ class HumanBuffer:
     human_returns: np.ndarray
     human_advantages: np.ndarray
     gains: np.ndarray
+    primitive_features: np.ndarray
     task_advantages: np.ndarray
 
     def __init__(
@@ -96,6 +100,7 @@ class HumanBuffer:
         self.human_present = np.zeros((self.buffer_size, self.n_envs), dtype=np.float32)
         for name in self._PER_GOAL:
             setattr(self, name, np.zeros(per_goal, dtype=np.float32))
+        self.primitive_features = np.zeros((self.buffer_size, self.n_envs, 0), dtype=np.float32)  # set with the values
         self.task_advantages = np.zeros((self.buffer_size, self.n_envs), dtype=np.float32)
         self.truncations: list[tuple[int, int, Any]] = []  # (step, env index, terminal observation)
         self._human_flat = False
@@ -126,12 +131,14 @@ class HumanBuffer:
             return self.observations
         return map_observations(self.observations, lambda obs: obs.reshape(self.buffer_size * self.n_envs, *obs.shape[2:]))
 
-    def set_human_values(self, estimates: HumanEstimates[np.ndarray]) -> None:
-        """Store ``V_φ``, ``V_ω``, ``V_H`` for every step, given flat ``(buffer_size * n_envs, K)`` arrays."""
+    def set_human_values(self, estimates: HumanEstimates[np.ndarray], primitive_features: np.ndarray) -> None:
+        """Store ``V_φ``, ``V_ω``, ``V_H`` for every step, given flat ``(buffer_size * n_envs, K)`` arrays, and the
+        ``V_φ`` trunk features, ``(buffer_size * n_envs, trunk_dim)``."""
         shape = (self.buffer_size, self.n_envs, self.n_human_goals)
         self.human_values = estimates.human.reshape(shape).astype(np.float32)
         self.primitive_values = estimates.primitive.reshape(shape).astype(np.float32)
         self.gain_values = estimates.gain.reshape(shape).astype(np.float32)
+        self.primitive_features = primitive_features.reshape(self.buffer_size, self.n_envs, -1).astype(np.float32)
 
     def bootstrap_truncations(self, terminal_values: np.ndarray) -> None:
         """Add ``human_gamma * V(terminal observation)`` to the human reward of each truncated step, as SB3 does for the
@@ -180,7 +187,8 @@ class HumanBuffer:
         """Once per rollout: the human estimates and targets in the env-major order of PPO's ``get`` (SB3 flattens its own)."""
         if self._human_flat:
             return
-        for name in (*self._PER_GOAL, "task_advantages"):  # the raw human_rewards stay, as SB3 keeps its rewards
+        # the raw human_rewards stay, as SB3 keeps its rewards
+        for name in (*self._PER_GOAL, "primitive_features", "task_advantages"):
             setattr(self, name, self.swap_and_flatten(getattr(self, name)))
         self.human_present = self.human_present.swapaxes(0, 1).reshape(-1)
         self._human_flat = True
@@ -197,7 +205,12 @@ class HumanBuffer:
         samples = super()._get_samples(batch_inds, *args, **kwargs)  # type: ignore[misc]
         if self.samples_class is None:
             return samples
-        human = (self.human_returns[batch_inds], self.gains[batch_inds], self.human_present[batch_inds])
+        human = (
+            self.human_returns[batch_inds],
+            self.gains[batch_inds],
+            self.human_present[batch_inds],
+            self.primitive_features[batch_inds],
+        )
         return self.samples_class(*samples, *map(self.to_torch, human))
 
     def human_batches(self, batch_size: int | None, rng: np.random.Generator) -> Generator[HumanSamples, None, None]:
@@ -220,6 +233,7 @@ class HumanBuffer:
                 self.to_torch(self.human_returns[idx]),
                 self.to_torch(self.gains[idx]),
                 self.to_torch(self.human_present[idx]),
+                self.to_torch(self.primitive_features[idx]),
             )
 
 
@@ -279,6 +293,7 @@ class RLHGDictRolloutBufferSamples(NamedTuple):
     human_returns: th.Tensor
     gains: th.Tensor
     human_present: th.Tensor
+    primitive_features: th.Tensor
 
 
 class RLHGDictRolloutBuffer(HumanBuffer, DictRolloutBuffer):

@@ -113,10 +113,15 @@ class HumanValueModule(nn.Module):
 
     def forward(self, obs: th.Tensor) -> HumanEstimates[th.Tensor]:
         """All three estimates at once, sharing one pass through the trunk."""
+        return self.estimates_and_features(obs)[0]
+
+    def estimates_and_features(self, obs: th.Tensor) -> tuple[HumanEstimates[th.Tensor], th.Tensor]:
+        """The three estimates and the ``V_φ`` trunk features they share (detached, ``(batch, trunk_dim)``)."""
         flat = self._flat_obs(obs)
         features = self.primitive_trunk(flat)
         primitive = self.primitive_head(features)
-        return HumanEstimates(primitive, self.gain_from_features(features.detach()), self.human_critic(flat))
+        features = features.detach()
+        return HumanEstimates(primitive, self.gain_from_features(features), self.human_critic(flat)), features
 
     def copy_primitive_into_critic(self) -> None:
         """Set ``V_H`` to ``V_φ``: both are MLPs with the same hidden layers (trunk + head against one ``create_mlp``)."""
@@ -149,13 +154,17 @@ class HumanValueModule(nn.Module):
     def critic_step(self, batch: Any, with_gain: bool, max_grad_norm: float) -> tuple[float, float | None]:
         """
         Stage II: one optimiser step of ``V_H``'s loss, plus ``L_omega`` (:func:`sb3_rlhg.gain.gain_value_loss`) when
-        ``with_gain``; ``V_phi`` gets no gradient. ``batch`` has ``observations``, ``human_returns``, ``gains`` and
-        ``human_present`` (a human batch, or one of PPO's minibatches). Returns the two losses.
+        ``with_gain``; ``V_phi`` gets no gradient. ``batch`` has ``observations``, ``human_returns``, ``gains``,
+        ``human_present`` and ``primitive_features`` (a human batch, or one of PPO's minibatches). Returns the two losses.
+
+        ``V_omega`` reads the batch's ``primitive_features``: the frozen trunk's features of its observations, computed
+        once per rollout with the human estimates rather than again in every minibatch and epoch.
         """
         critic_loss = gain.human_value_loss(self.human_value(batch.observations), batch.human_returns, batch.human_present)
         loss, gain_loss = critic_loss, None
         if with_gain:
-            gain_term = gain.gain_value_loss(self.gain_value(batch.observations), batch.gains, batch.human_present)
+            gain_values = self.gain_from_features(batch.primitive_features)
+            gain_term = gain.gain_value_loss(gain_values, batch.gains, batch.human_present)
             loss, gain_loss = loss + gain_term, gain_term.item()
         self._step(loss, self.parameters(), max_grad_norm)
         return critic_loss.item(), gain_loss

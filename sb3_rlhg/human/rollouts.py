@@ -56,16 +56,21 @@ class HumanRollouts:
 
     def _human_estimates(self, obs: Any) -> HumanEstimates[np.ndarray]:
         """``V_phi``, ``V_omega`` and ``V_H`` of a batch of observations, as NumPy ``(batch, K)`` arrays."""
+        return self._human_estimates_and_features(obs)[0]
+
+    def _human_estimates_and_features(self, obs: Any) -> tuple[HumanEstimates[np.ndarray], np.ndarray]:
+        """:meth:`_human_estimates` and the ``V_phi`` trunk features they share, ``(batch, trunk_dim)``."""
         with th.no_grad():
-            estimates = self.human_value(obs_as_tensor(obs if isinstance(obs, dict) else np.asarray(obs), self.device))
-        return HumanEstimates(*(estimate.cpu().numpy() for estimate in estimates))
+            obs_tensor = obs_as_tensor(obs if isinstance(obs, dict) else np.asarray(obs), self.device)
+            estimates, features = self.human_value.estimates_and_features(obs_tensor)
+        return HumanEstimates(*(estimate.cpu().numpy() for estimate in estimates)), features.cpu().numpy()
 
     def _compute_human_targets(self, dones: np.ndarray) -> None:
         """The buffer's hook: human values for every stored step, truncation bootstraps, then ``G^H`` (and in Stage II
         ``Â_H`` and the combined advantage). SB3's loop has just set ``_last_obs`` to the observation after the last step."""
         buffer = self.rollout_buffer
         self._record_human_episode_returns(buffer, dones)  # type: ignore[attr-defined]  # before the bootstraps
-        buffer.set_human_values(self._human_estimates(buffer.flat_observations()))
+        buffer.set_human_values(*self._human_estimates_and_features(buffer.flat_observations()))
         last = self._human_estimates(self._last_obs)
         # Stage I bootstraps the human return with V_phi itself (the policy is fixed), Stage II with V_H.
         stage_one = self.stage is Stage.PRIMITIVE

@@ -115,3 +115,22 @@ def test_warm_start_copies_the_primitive_value_into_the_human_critic_and_only_wh
     warm_primitive, warm_critic = estimates[True]
     np.testing.assert_allclose(warm_critic, warm_primitive, rtol=0, atol=1e-6)
     assert np.abs(cold_critic - cold_primitive).max() > 0.1  # an untrained V_H is nowhere near V_phi
+
+
+def test_stage_two_batches_carry_the_frozen_trunk_features_of_their_own_observations():
+    """V_omega reads the V_phi trunk features computed once per rollout: in PPO's minibatches and in the human
+    critics' own ones they are the features of the batch's own observations, as the frozen trunk gives them."""
+    env = make_vec_env(CoinShareEnv, n_envs=2, seed=0)
+    for human_batch_size in (None, 48):  # PPO's minibatches, then the human critics' own
+        model = RLHG("MlpPolicy", env, seed=0, n_steps=64, batch_size=32, human_batch_size=human_batch_size)
+        model.estimate_primitive_value(256)
+        model.learn(128)
+        buffer = model.rollout_buffer
+        batches = buffer.get(32) if human_batch_size is None else buffer.human_batches(48, np.random.default_rng(0))
+        seen = 0
+        for batch in batches:
+            expected = model.human_value.primitive_features(batch.observations).detach().numpy()
+            assert batch.primitive_features.shape == (len(expected), 64)
+            np.testing.assert_allclose(batch.primitive_features.numpy(), expected, rtol=0, atol=1e-6)
+            seen += len(expected)
+        assert seen == 128
