@@ -38,10 +38,30 @@ def test_a_variant_has_its_own_folder_and_zoo_overrides(tmp_path):
     assert training.cell_name(job) == "ppo_bc_scratch+h_proxy" and training.base_pairing("ppo_bc_scratch+h_proxy") == (
         "ppo_bc+h_proxy"
     )
-    with pytest.raises(ValueError, match=r"Unknown benchmark variant 'warm': expected '' or one of \['scratch'\]"):
+    unknown = r"Unknown benchmark variant 'warm': expected '' or one of \['scratch', 'settings_2019'\]"
+    with pytest.raises(ValueError, match=unknown):
         TrainJob("ppo_bc", "random0", 0, variant="warm")
-    with pytest.raises(ValueError, match="PPO_SP has no variants"):
+    with pytest.raises(ValueError, match=r"The benchmark variant 'scratch' is for \['ppo_bc', 'ppo_hp'\], not 'ppo_sp'"):
         TrainJob("ppo_sp", "random0", 0, variant="scratch")
+
+
+def test_self_play_with_2019s_settings_anneals_the_shaping_to_zero_and_raises_the_entropy_bonus(tmp_path):
+    from stable_baselines3 import PPO
+
+    from sb3_rlhg.study.overcooked.self_play import shaping_weight
+
+    assert [shaping_weight(t, 900, 1 / 3) for t in (0, 150, 300, 600)] == [1.0, 0.5, 0.0, 0.0]
+    assert shaping_weight(600, 900, None) == 1.0
+    job = TrainJob("ppo_sp", "random0", 0, variant="settings_2019", **{**TINY, "steps": 9600})
+    training.train(job, tmp_path)
+    folder = job.folder(tmp_path)
+    assert folder == tmp_path / "ppo_sp_settings_2019" / "random0" / "seed0"
+    lines = (folder / "train.log").read_text().splitlines()
+    logged = [float(line.split("reward_shaping=")[1]) for line in lines if line.startswith("Rollout")]
+    # three rollouts of 3,200 samples, random0 annealed over a third of the run: the envs' weight at each start
+    assert logged == [1.0, 0.0, 0.0]
+    assert PPO.load(folder / "model.zip").ent_coef == 0.1
+    assert training.cell_name(job) == "ppo_sp_settings_2019+h_proxy"
 
 
 def test_each_job_trains_records_its_curve_and_plays_both_seats(trained):

@@ -32,9 +32,21 @@ def self_play_games(policy: object, layout: str, games: int, seed: int) -> np.nd
     return play_games(layout, players, games, seed)
 
 
-def train_self_play(job: TrainJob, folder: pathlib.Path, config: pathlib.Path, env_kwargs: dict) -> None:
+def shaping_weight(num_timesteps: int, total_timesteps: int, horizon: float | None) -> float:
+    """The shaped reward's weight: 1, or with ``horizon`` (a fraction of the run) annealed linearly to 0 by then, as
+    2019's ``LinearAnnealer`` did."""
+    if horizon is None:
+        return 1.0
+    return max(0.0, 1.0 - num_timesteps / (horizon * total_timesteps))
+
+
+def train_self_play(
+    job: TrainJob, folder: pathlib.Path, config: pathlib.Path, env_kwargs: dict, variant: dict | None = None
+) -> None:
     """Train ``job`` into ``folder`` (``model.zip``, ``evaluations.npz``, ``train.log``), its env ``env_kwargs``,
-    evaluated every ``job.eval_freq`` steps by ``job.eval_episodes`` games of self-play."""
+    evaluated every ``job.eval_freq`` steps by ``job.eval_episodes`` games of self-play. ``variant`` (an entry of
+    :data:`sb3_rlhg.study.overcooked.training.VARIANTS`) overrides hyperparameters (``params``) and anneals the shaped
+    reward (``shaping_horizon``), set at the start of every rollout."""
     import torch as th
     from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import BaseCallback, EveryNTimesteps
@@ -44,10 +56,22 @@ def train_self_play(job: TrainJob, folder: pathlib.Path, config: pathlib.Path, e
 
     th.set_num_threads(1)
     params, slots = self_play_hyperparameters(config, job.layout)
+    params.update((variant or {}).get("params", {}))
+    horizon = (variant or {}).get("shaping_horizon", {}).get(job.layout)
     env_kwargs = {"layout": job.layout, **env_kwargs}
     env = make_vec_env(OvercookedParallelEnv, n_envs=slots // 2, seed=job.seed, env_kwargs=env_kwargs)
     model = PPO("MlpPolicy", env, seed=job.seed, device="cpu", verbose=0, **params)
     timesteps, results = [], []
+
+    class AnnealShaping(BaseCallback):
+        def _on_rollout_start(self) -> None:  # a rollout (n_steps 400) is one episode of every game
+            self.training_env.set_attr("reward_shaping", shaping_weight(model.num_timesteps, job.steps, horizon))
+            weight = self.training_env.get_attr("reward_shaping")[0]  # as the envs hold it
+            with open(folder / "train.log", "a") as log:
+                print(f"Rollout num_timesteps={model.num_timesteps}, reward_shaping={weight:.4f}", file=log)
+
+        def _on_step(self) -> bool:
+            return True
 
     class Evaluate(BaseCallback):
         def _on_step(self) -> bool:
@@ -59,7 +83,8 @@ def train_self_play(job: TrainJob, folder: pathlib.Path, config: pathlib.Path, e
             model.policy.set_training_mode(False)  # as SB3 leaves it between updates
             return True
 
-    model.learn(job.steps, callback=EveryNTimesteps(job.eval_freq, Evaluate()))
+    callbacks = [EveryNTimesteps(job.eval_freq, Evaluate())] + ([AnnealShaping()] if horizon is not None else [])
+    model.learn(job.steps, callback=callbacks)
     model.save(folder / "model.zip")
     np.savez(folder / "evaluations.npz", timesteps=np.array(timesteps), results=np.array(results))
     env.close()

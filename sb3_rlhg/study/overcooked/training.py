@@ -57,11 +57,31 @@ METHODS = {
         "pairing": "ppo_sp+h_proxy",
     },
 }
-#: variant -> what it changes (``params``: zoo ``-params`` overrides) and why: the measured explanations of the page
+#: variant -> the methods it applies to, what it changes (``params``: PPO's hyperparameters, as zoo ``-params``
+#: overrides for the zoo runs; ``shaping_horizon``: PPO_SP's shaped reward annealed linearly from 1 to 0 over this
+#: fraction of the run, per layout) and why: the measured explanations of the page
 VARIANTS = {
     "scratch": {
+        "methods": ("ppo_bc", "ppo_hp"),
         "params": {"init_policy_from": None},
         "description": "the actor from scratch, as 2019 trained PPO (not from the BC clone)",
+    },
+    # 2019's self-play settings that this recipe does not share (human_aware_rl's ppo/ppo.py and
+    # experiments/ppo_sp_experiments.sh): entropy 0.1 (ours 0.01) and the shaped reward annealed to 0 over
+    # REW_SHAPING_HORIZON of PPO_RUN_TOT_TIMESTEPS game steps (2.5e6 of 6e6, 7e6, 1e7 (3.5e6), 7.5e6, 8e6). Their
+    # runs are 4-7x longer than ours, so the anneal keeps 2019's fraction of the run, not its step count.
+    "settings_2019": {
+        "methods": ("ppo_sp",),
+        "params": {"ent_coef": 0.1},
+        "shaping_horizon": {
+            "cramped_room": 2.5 / 6,
+            "asymmetric_advantages": 2.5 / 7,
+            "coordination_ring": 3.5 / 10,
+            "random0": 2.5 / 7.5,
+            "random3": 2.5 / 8,
+        },
+        "description": "PPO_SP with 2019's entropy bonus 0.1 and its shaped reward annealed to 0 (over 2019's fraction "
+        "of the run)",
     },
 }
 RUN_RECORD = "run.json"
@@ -96,8 +116,10 @@ class TrainJob:
             raise ValueError(f"Unknown benchmark method {self.method!r}: expected one of {list(METHODS)}")
         if self.variant and self.variant not in VARIANTS:
             raise ValueError(f"Unknown benchmark variant {self.variant!r}: expected '' or one of {list(VARIANTS)}")
-        if self.variant and self.method == "ppo_sp":
-            raise ValueError("PPO_SP has no variants: it is trained from scratch already")
+        if self.variant and self.method not in VARIANTS[self.variant]["methods"]:
+            raise ValueError(
+                f"The benchmark variant {self.variant!r} is for {list(VARIANTS[self.variant]['methods'])}, not {self.method!r}"
+            )
 
     @property
     def env_id(self) -> str:
@@ -164,7 +186,7 @@ def train(job: TrainJob, out: pathlib.Path) -> dict:
     if job.method == "ppo_sp":
         cmd = None
         print(f"[{time.strftime('%H:%M:%S')}] {job.method} {job.layout} seed {job.seed}: self-play", flush=True)
-        train_self_play(job, folder, CONFIG, METHODS["ppo_sp"]["env_kwargs"])
+        train_self_play(job, folder, CONFIG, METHODS["ppo_sp"]["env_kwargs"], VARIANTS.get(job.variant))
     else:
         cmd = job.zoo_command(out)
         print(f"[{time.strftime('%H:%M:%S')}] {job.method} {job.layout} seed {job.seed}: {' '.join(cmd[1:])}", flush=True)
