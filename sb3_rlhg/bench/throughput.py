@@ -8,6 +8,7 @@ the machine (these VMs vary by +-20 % from block to block).
     .venv/bin/python scripts/bench_throughput.py --env rlhg/KAZ-v0    # any registered id with info["human_reward"]
     .venv/bin/python scripts/bench_throughput.py --recurrent --env rlhg/TagFlicker-v0 --import wrappers
                                                       # RecurrentRLHG against RecurrentPPO (LSTM policies)
+    .venv/bin/python scripts/bench_throughput.py --breakdown          # where RLHG's extra time goes, per part
 
 The last line is ``rlhg/ppo steps-per-second ratio: X.XX`` (median over rounds of the per-round ratios).
 """
@@ -48,6 +49,9 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     parser.add_argument("--json", type=pathlib.Path, default=None, help="also write the medians to this file (atomically)")
     parser.add_argument("--recurrent", action="store_true", help="RecurrentRLHG against RecurrentPPO (MlpLstmPolicy)")
     parser.add_argument("--lstm-hidden-size", type=int, default=64, help="with --recurrent: the LSTM's units")
+    parser.add_argument(
+        "--breakdown", action="store_true", help="instead: CPU time of the rollouts, the updates and one critic step"
+    )
     return parser.parse_args(argv)
 
 
@@ -115,6 +119,41 @@ def time_rounds(bench: Bench) -> tuple[dict[str, list[float]], dict[str, list[fl
     return rates, ratios
 
 
+def breakdown(bench: Bench) -> dict[str, float]:
+    """CPU seconds per ``block`` steps of PPO's and RLHG's rollouts (``collect_rollouts``) and updates (``train``),
+    over ``rounds`` blocks of each, and the microseconds of one human critic step on one of PPO's minibatches."""
+    spent: dict[str, float] = {}
+
+    def timed(model: Any, name: str, method: str) -> None:
+        inner = getattr(model, method)
+
+        def call(*args: Any, **kwargs: Any) -> Any:
+            start = time.process_time()
+            result = inner(*args, **kwargs)
+            spent[f"{name} {method}"] = spent.get(f"{name} {method}", 0.0) + time.process_time() - start
+            return result
+
+        setattr(model, method, call)
+
+    for name in ("ppo", "rlhg"):
+        for method in ("collect_rollouts", "train"):
+            timed(bench.models[name], name, method)
+    for _ in range(bench.args.rounds):
+        for name in ("ppo", "rlhg"):
+            bench.models[name].learn(bench.block, reset_num_timesteps=False)
+    parts = {key: value / bench.args.rounds for key, value in spent.items()}
+    rlhg = bench.models["rlhg"]
+    batches = list(rlhg.rollout_buffer.get(bench.args.batch_size))
+    start, repeats = time.process_time(), 20
+    for _ in range(repeats):
+        for batch in batches:
+            rlhg.human_value.critic_step(batch, rlhg._uses_gain(), rlhg.human_max_grad_norm)
+    parts["critic step (us)"] = (time.process_time() - start) / (repeats * len(batches)) * 1e6
+    for key, value in parts.items():
+        print(f"{key}: {value:.3f}" + ("" if "us" in key else f" s per {bench.block} steps"))
+    return parts
+
+
 def report(bench: Bench, rates: dict[str, list[float]], ratios: dict[str, list[float]]) -> None:
     """Print the medians (the ratio last) and, with ``--json``, write them."""
     args, noise, rlhg = bench.args, ratios["ppo_again"], ratios["rlhg"]
@@ -154,6 +193,9 @@ def main(argv: list[str] | None = None) -> None:
     for module in args.imports:
         importlib.import_module(module)
     bench = build(args)
+    if args.breakdown:
+        breakdown(bench)
+        return
     report(bench, *time_rounds(bench))
 
 

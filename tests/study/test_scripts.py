@@ -60,6 +60,18 @@ def test_bench_throughput_prints_the_ratio_last():
     assert 0.1 < float(last.rsplit(" ", 1)[1]) < 10
 
 
+def test_bench_throughput_breakdown_times_each_part_of_both_algorithms():
+    out = run_script(
+        "bench_throughput.py", "--breakdown", "--n-steps", "64", "--batch-size", "64", "--rounds", "2", "--n-envs", "2"
+    )
+    parts = dict(line.split(": ") for line in out.strip().splitlines() if ": " in line)
+    names = [f"{algo} {part}" for algo in ("ppo", "rlhg") for part in ("collect_rollouts", "train")]
+    assert list(parts) == [*names, "critic step (us)"]
+    for name in names:
+        assert parts[name].endswith(" s per 256 steps") and float(parts[name].split()[0]) > 0
+    assert float(parts["critic step (us)"]) > 0
+
+
 def test_bench_throughput_compares_the_recurrent_pair_with_recurrent():
     args = (
         "--recurrent",
