@@ -10,6 +10,7 @@ import json
 from pathlib import Path
 from typing import Any
 
+from sb3_rlhg.study.overcooked import page_notes as notes
 from sb3_rlhg.study.overcooked import reference
 from sb3_rlhg.study.overcooked.training import base_pairing, pi0_curve_image
 
@@ -355,9 +356,9 @@ def render(results: dict[str, Any], pretrained: Path | None = None) -> str:
     lines += variant_table(results)
     lines += pi0_table(results, pretrained)
     lines += cost_table(results)
-    lines += [NOTES.strip(), ""]
+    lines += [notes.NOTES.strip(), ""]
     if results.get("ppo"):
-        lines += [PPO_NOTES.strip(), ""]
+        lines += [notes.PPO_NOTES.strip(), ""]
     return "\n".join(lines)
 
 
@@ -365,132 +366,3 @@ def write_page(results: dict[str, Any], path: Path, pretrained: Path | None = No
     path.parent.mkdir(parents=True, exist_ok=True)
     plot_curves(results, path.parent / CURVES_IMAGE)
     path.write_text(render(results, pretrained))
-
-
-NOTES = """
-## The differences from 2019, and what each one measured
-
-Read in human_aware_rl (master: `imitation/behavioural_cloning.py`, `experiments/bc_experiments.py`,
-`human/process_dataframes.py`, the `data/` pickles and notebooks) and its overcooked_ai submodule (commit 6eaceb0).
-Every figure below is a 100-games-per-seat measurement in the tables above (mean of the two seats, reward per
-episode); "ours" is the committed clones (this project's recipe, seed 0).
-
-1. **Unblocking when stuck** (2019: every BC agent; this project before: none). 2019's `ImitationAgentFromPolicy`
-   keeps the (state, action) of its last `stuck_time + 1 = 4` decisions; once that history is full, if the
-   player's position and orientation at the last 3 decisions and now are equal, the 3 actions taken there get
-   probability 0 and the rest is renormalised before sampling. `ClonePartner(stuck_time=3)` does exactly this
-   (pose read from the observation), on by default for the committed clones (`partner_stuck_time` of
-   `OvercookedGame`, 0 turns it off). Measured (`no_unstuck` -> `as_2019`): cramped_room 54.4 -> 90.5,
-   asymmetric_advantages 85.7 -> 131.3, coordination_ring 30.5 -> 56.2, random0 11.5 -> 22.9, random3 15.8 -> 35.3;
-   the ratio to 2019 from 0.39-0.63 to 0.85-0.96. This is the difference that mattered most: without it two clones
-   facing each other in a corridor stand there for the rest of the episode.
-2. **The training recipe.** 2019 (`run_all_bc_experiments`, stable-baselines' `pretrain`): learning rate 1e-3,
-   Adam epsilon 1e-8, minibatches of 64, a fixed 100 / 120 / 120 / 90 / 110 epochs (the five layouts in this
-   page's order), the *final* weights kept, 15 % of the steps held out at random. Their `bc_metadata.pickle`
-   files show the validation loss at its lowest in the first quarter of training and rising after (cramped_room
-   BC seed 0: 0.728 -> 0.760): the 2019 clones are over-trained. Ours: learning rate 3e-3, epsilon 1e-5,
-   minibatches of 256, early stopping on the validation loss (patience 15) keeping the best epoch, 20 % of the
-   seat-episodes held out. `scripts/clone_overcooked_humans.py --recipe 2019` trains 2019's way (seed 0);
-   its clones, unblocking (`recipe_2019`): 108.9 (1.02), 149.1 (1.09), 86.7 (1.34), 31.1 (1.21), 44.7 (1.09). The
-   recipe matters, in both directions: it closes cramped_room's gap and overshoots coordination_ring and
-   random0. Their held-out agreement (each on its own held-out episodes) is lower than ours on all ten clones (e.g.
-   random0 BC 0.604 vs 0.653):
-   over-training sharpens the distributions, so the clones hesitate less and cook more. With it 3 of 5 layouts
-   are within 15 %, against 4 of 5 for ours, so the committed clones were **not** retrained.
-3. **Which model of several seeds.** 2019 trained 5 seeds per clone and picked one BC and one H_proxy per layout
-   by hand, "to more or less match in performance" and "non-best" ones (the comments in `bc_experiments.py`);
-   their seeds' BC self-play spread (`bc_models_all_evaluations.pickle`): cramped_room 77.8-112.0,
-   coordination_ring 67.4-87.2, random0 16.2-34.4. The seeds chosen in the code (`selected_models`) are not the
-   ones `best_bc_model_paths.pickle` names (e.g. cramped_room train seed 0 vs 3), and the models are not
-   published, so 2019's cell cannot be replayed. Ours, over training seeds (the table above; each seed its own
-   BC and H_proxy): cramped_room 76.7-94.7, asymmetric_advantages 98.6-131.3, coordination_ring 42.2-69.8,
-   random0 16.8-25.0, random3 33.5-38.8. The committed seed 0 is the best of four on asymmetric_advantages by
-   21 reward; over seeds our recipe is 0.80-0.87 of 2019 on every layout (2 of 5 within 15 %), and 2019's recipe
-   (item 2, seed 0 only) 1.02-1.34. The seed is as large a difference as any switch in this list, and 2019 chose
-   theirs by looking at the results.
-4. **2019's BC+H_proxy cell is one pair of models**: 100 games per seat with a standard error of 3-8 reward (not 5
-   seeds); the ratio's CI carries that error. On random0 its two seats differ by 10.5 reward (20.5 / 31.0),
-   more than our seat0/seat1 difference.
-5. **The features** (partly switchable). 2019's `featurize_state` (overcooked_ai 6eaceb0) is 64 numbers (30 per player): the
-   closest onion, dish and soup *including those on counters*, the closest empty / one-onion / two-onion /
-   cooking / ready pot, a facing-an-empty-counter bit, walls, the other player's offset and an absolute position (player 1's is
-   player 0's position: `abs_pos_p1 = np.array(p0.position)` in that code).
-   Ours is overcooked-ai 1.1.0's 96 numbers, with objects on counters not seen (`counter_goals=False`). The 2019
-   set is not reimplemented here; the part that can be switched, seeing objects on counters (clones trained with
-   `--counter-goals`, our recipe, unblocking; `counters`), made things worse where measured: cramped_room 63.3
-   (0.59, against 0.85) and random0 18.4 (0.72, against 0.89).
-6. **random3's start cells.** The env starts random3 where the human trials start (player 0 at (6, 3), player 1 at
-   (1, 3)); 2019's `random3.layout` starts them at (3, 3) and (3, 1) (the other four layouts start alike).
-   From 2019's cells (`start_2019`, the committed clones): 32.4 (0.79) against 35.3 (0.86): no gain.
-7. **The same in both** (checked, nothing to measure): the dynamics (a pot starts cooking when its third onion
-   goes in, 20 steps, 20 a soup: 2019's `step_environment_effects` and this env, which replays all 76 trials
-   exactly); the data (the training set sizes in 2019's `bc_metadata.pickle`, in batches of 64, match our clones'
-   step counts to within one batch on all ten clones: the same trials, both seats, whole rounds); the network
-   (64-64 tanh MLP, the categorical head); the play (sampled, both seats, 100 games of 400 steps each, from the
-   layout's start state).
-
-**cramped_room**, the one layout outside 15 % with the committed clones (0.85, CI [0.80, 0.90]): seed 1 of the
-same recipe gives 94.7 (0.89, within), seed 2 76.7 (0.72); 2019's recipe gives 108.9 (1.02) but overshoots two
-other layouts by more. No switch found here closes every layout at once: over seeds, our recipe sits about 15 %
-below 2019's hand-picked pairs and 2019's recipe above them.
-
-**human+human.** With 2019's filter (a round's first 400 game loops, rounds reaching a third of
-`min_hh_rew_per_scenario`), the package's trials give 2019's figure exactly on four layouts. On cramped_room
-they give 97.3 (15 rounds) against 97.5: 2019 filtered all rounds, the package ships only those that passed the
-filter on the whole round, and one more round of 100 (five soups) gives exactly 97.5. Without the filter (every
-round of the package) the figures are 3-16 % lower.
-
-**Before this page**, the clones' `report.json` (10 episodes, BC as player 0, no unblocking) gave ratios 0.41 /
-0.67 / 0.55 / 0.15 / 0.49; the same clones over 100 games per seat without unblocking give 0.51 / 0.63 / 0.47 /
-0.45 / 0.39 (`no_unstuck`): ten games of one seat were too few, on random0 most of all.
-"""
-
-PPO_NOTES = """
-## How the PPO agents were trained, against 2019
-
-Read in human_aware_rl (master: `ppo/ppo.py`'s defaults, `experiments/ppo_{bc,sp,hm}_experiments.sh` and `.py`).
-
-1. **Seats: as 2019.** One agent plays both seats: each episode the seats swap cooks with probability 1/2
-   (`random_seats`, as overcooked-ai's gym env drew `agent_idx`). PPO_SP's two seats are both the learner (our
-   SuperSuit path, `wrappers.vec.make_vec_env`: each game step gives a sample per seat, so its 3M samples are 1.5M
-   game steps; 2019 trained on one seat's samples).
-2. **Observations: not as 2019.** 2019's PPO saw the lossless 26-layer masks through 3 convolutions of 25 filters
-   and 3 hidden layers of 64 (`NETWORK_TYPE="conv_and_mlp"`). Ours see the 96 features through SB3's 64-64 MLP,
-   the clones' observation, so that PPO_BC can start from the BC clone; those features do not see objects on
-   counters (`counter_goals=False`). On random0 (forced_coordination) every onion and dish goes to the other cook
-   over a counter.
-3. **Start: from the BC clone** (PPO_BC and PPO_Hp; 2019 trained from scratch). PPO_SP starts from scratch.
-4. **Steps: far fewer.** Ours: PPO_BC and PPO_Hp 600k samples per run (seed 0 of PPO_BC continued on some
-   layouts: the pi_0 table), PPO_SP 3M samples (at 600k its self-play curve still climbed on every layout). 2019's
-   PPO_BC: 8e6 (cramped_room), 1e7 (asymmetric_advantages), 1.6e7 (coordination_ring), 9e6 (random0), 1.2e7
-   (random3); PPO_SP: 6e6, 7e6, 1e7, 7.5e6, 8e6. The training curves above show where each run stood.
-5. **Hyperparameters.** 2019: learning rate 1e-3 (1.5e-3 on random0 and random3, 6e-4 to 8e-4 for some PPO_SP),
-   annealed; 12,000 samples per update, 8 epochs of 6-15 minibatches; entropy 0.1; clip 0.05; gradient norm 0.1;
-   lambda 0.98; the shaped reward annealed to 0 over 1e6-6e6 steps; and PPO_BC's partner annealed from the agent
-   itself to BC over `SELF_PLAY_HORIZON` (e.g. 5e5-3e6 steps on cramped_room; none on random0). Ours
-   (`zoo_configs/overcooked/ppo.yml`): learning rate 3e-4, constant; 3,200 samples per update (8 envs of 400 steps),
-   4 epochs of 800; entropy 0.01; clip 0.2; gradient norm 0.5; lambda 0.95; the shaped reward kept at weight 1; BC
-   throughout.
-6. **Which checkpoint.** 2019 scored the best checkpoint of each run, by its training partner's reward during
-   training (`best=True` in `run_all_ppo_bc_experiments`); ours is the final one.
-7. **The same:** the scoring (100 games per seat with H_proxy, both sampling, H_proxy unblocking when stuck, 400
-   steps), the dynamics, the clones' training data.
-
-## Where a PPO cell misses, measured (2026-12-22, seed 0 unless said)
-
-- **PPO_BC on random0** (0.61 at 600k steps over 3 seeds): its curves still rose at 600k (last quarter +4.6 %,
-  +19.9 %, +31.6 % on the quarter before, seeds 0-2). Seed 0 continued (`--extend`, the pi_0 table): with H_proxy
-  57.2 at 1.2M steps, 71.2 (1.05x of 2019's 67.9) at 2.4M, 79.4 (1.17x) at 4.8M, where it plateaued (+1.5 %).
-  The miss is the steps: 2019 trained 9e6. On the other four layouts PPO_BC is 1.09-1.95x of 2019's, not
-  investigated.
-- **PPO_SP** (seed 0; at 3M seed 1 also on cramped_room, 43.4, and asymmetric_advantages, 67.8; seed 0 puts 2 of
-  5 layouts within 20 % at 600k and at 3M samples; the 600k runs:
-  `--methods ppo_sp --seeds 0 --steps 600000 --train-out runs/overcooked_benchmark_sp600k`): with H_proxy, 600k /
-  3M samples, ratio to 2019 in brackets: cramped_room 89.8 (0.86) / 66.4 (0.64), asymmetric_advantages 69.5 (0.99) /
-  59.8 (0.85), coordination_ring 31.0 (0.44) / 40.0 (0.57), random0 19.0 (0.62) / 29.2 (0.96), random3 1.4 (0.04) /
-  1.0 (0.03). On cramped_room training longer raised self-play's soups (6.5 a game at 600k, 11.0 from 0.9M on)
-  and lowered the score with H_proxy: self-play's conventions drift from the human's. On random3 self-play never
-  found a soup in 3M samples (its self-play curve is 0 throughout). 2019's PPO_SP differs in what item 5 lists
-  (entropy 0.1 against our 0.01, the shaped reward annealed to 0, larger updates) and in training on one seat's
-  samples (item 1); none of these is measured here yet, so the SP cells are not explained beyond the steps.
-"""
