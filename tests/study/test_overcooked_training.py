@@ -186,3 +186,14 @@ def test_an_extended_run_continues_the_curve_and_becomes_the_committed_pi0(train
     assert chained["base_seconds"] == record["seconds"] + record["base_seconds"]
     with pytest.raises(ValueError, match="only the zoo runs"):
         training.extend(jobs[1], out, 3200)
+
+
+def test_the_page_says_a_curve_of_zeros_in_words_not_as_an_infinite_gain():
+    from sb3_rlhg.study.overcooked import page
+    from sb3_rlhg.study.pretrain import plateau
+
+    flat_zero = plateau(np.arange(8), np.zeros(8))
+    assert page._gain(flat_zero) == "0 in both quarters"
+    assert page._gain(plateau(np.arange(8), np.array([0, 0, 0, 0, 0, 0, 1, 1.0]))) == "up from 0"
+    assert page._gain(plateau(np.arange(8), np.array([0, 0, 0, 0, 1, 1, 1.1, 1.1]))) == "+10.0%"
+    assert page._gain({"relative_gain": None}) == "n/a"

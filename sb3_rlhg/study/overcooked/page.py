@@ -192,10 +192,20 @@ def ppo_tables(results: dict[str, Any]) -> list[str]:
     return lines
 
 
+def _gain(check: dict[str, Any]) -> str:
+    """A plateau check's last quarter against the one before (a quarter of 0 has no ratio: said in words)."""
+    gain = check.get("relative_gain")
+    if gain is None:
+        return "n/a"
+    if gain == float("inf"):
+        return "0 in both quarters" if check.get("last_quarter_mean") == 0 else "up from 0"
+    return f"{gain:+.1%}"
+
+
 def _plateau(check: dict[str, Any] | None) -> str:
     if not check:
         return "n/a"
-    return f"{check['relative_gain']:+.1%} ({'plateaued' if check['plateaued'] else 'still rising'})"
+    return f"{_gain(check)} ({'plateaued' if check['plateaued'] else 'still rising'})"
 
 
 def variant_table(results: dict[str, Any]) -> list[str]:
@@ -217,7 +227,7 @@ def variant_table(results: dict[str, Any]) -> list[str]:
         recipe = cells[layout].get(base, {}).get("mean_of_seats")
         runs = trained.get(rest, {}).get(layout, {})
         steps = ", ".join(f"{run['steps']:,}" for run in runs.values())
-        gains = ", ".join("n/a" if run["relative_gain"] is None else f"{run['relative_gain']:+.1%}" for run in runs.values())
+        gains = ", ".join(_gain(run) for run in runs.values())
         both = entry["mean_of_seats"]
         lines.append(
             f"| {layout} | `{rest}` | {both['seeds']} | {steps} | {entry['seat0']['mean']:.1f} / {entry['seat1']['mean']:.1f} "
@@ -301,7 +311,7 @@ def cost_table(results: dict[str, Any]) -> list[str]:
             train = sum(v["train_seconds"] for v in values) / len(values)
             evaluate = sum(v["eval_seconds"] for v in values) / len(values)
             plateaued = sum(bool(v["plateaued"]) for v in values)
-            gains = ", ".join("n/a" if v["relative_gain"] is None else f"{v['relative_gain']:+.1%}" for v in values)
+            gains = ", ".join(_gain(v) for v in values)
             lines.append(
                 f"| {method} | {layout} | {len(values)} | {values[0]['steps']:,} | {train:.0f} | {evaluate:.0f} "
                 f"| {plateaued} of {len(values)} | {gains} | {_plateau(over_seeds.get(method, {}).get(layout))} |"

@@ -308,6 +308,7 @@ def collect(jobs: list[TrainJob], out: pathlib.Path) -> tuple[dict, dict]:
             "eval_seconds": played["seconds"],
             "plateaued": plateau.get("plateaued"),
             "relative_gain": plateau.get("relative_gain"),
+            "last_quarter_mean": plateau.get("last_quarter_mean"),
             "load": record["machine"].get("load_average"),
             "curve": {key: record["curve"][key] for key in ("timesteps", "task_mean")},
         }
