@@ -5,7 +5,7 @@ PPO runs beside them as a noise floor: its ratio to the first shows how much of 
 the machine (these VMs vary by +-20 % from block to block).
 
     .venv/bin/python scripts/bench_throughput.py                      # CoinShare (the env costs ~nothing: worst case)
-    .venv/bin/python scripts/bench_throughput.py --env rlhg/KAZ-v0    # any registered id with info["human_reward"]
+    .venv/bin/python scripts/bench_throughput.py --env rlhg/KAZ-v0 --import wrappers  # any id with info["human_reward"]
     .venv/bin/python scripts/bench_throughput.py --recurrent --env rlhg/TagFlicker-v0 --import wrappers
                                                       # RecurrentRLHG against RecurrentPPO (LSTM policies)
     .venv/bin/python scripts/bench_throughput.py --breakdown          # where RLHG's extra time goes, per part
