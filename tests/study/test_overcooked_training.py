@@ -193,7 +193,7 @@ def test_the_page_says_a_curve_of_zeros_in_words_not_as_an_infinite_gain():
     from sb3_rlhg.study.pretrain import plateau
 
     flat_zero = plateau(np.arange(8), np.zeros(8))
-    assert page._gain(flat_zero) == "0 in both quarters"
+    assert page._gain(flat_zero) == "0 in both quarters" and page._plateau(flat_zero) == "0 in both quarters (never rose)"
     assert page._gain(plateau(np.arange(8), np.array([0, 0, 0, 0, 0, 0, 1, 1.0]))) == "up from 0"
     assert page._gain(plateau(np.arange(8), np.array([0, 0, 0, 0, 1, 1, 1.1, 1.1]))) == "+10.0%"
     assert page._gain({"relative_gain": None}) == "n/a"

@@ -205,7 +205,8 @@ def _gain(check: dict[str, Any]) -> str:
 def _plateau(check: dict[str, Any] | None) -> str:
     if not check:
         return "n/a"
-    return f"{_gain(check)} ({'plateaued' if check['plateaued'] else 'still rising'})"
+    flat_zero = check["relative_gain"] == float("inf") and check.get("last_quarter_mean") == 0
+    return f"{_gain(check)} ({'plateaued' if check['plateaued'] else 'never rose' if flat_zero else 'still rising'})"
 
 
 def variant_table(results: dict[str, Any]) -> list[str]:
