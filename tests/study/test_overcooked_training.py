@@ -112,6 +112,12 @@ def test_collect_fills_the_cells_of_the_table_and_the_costs(trained):
         assert entry["seat0"]["mean"] == pytest.approx(np.mean(played["seat0"]))
         assert entry["mean_of_seats"]["games"] == 4
     assert set(costs) == {"ppo_bc", "ppo_sp"} and costs["ppo_bc"]["random0"]["seed0"]["steps"] == 6400
+    # PPO_SP also played itself (2019's SP+SP column); PPO_BC did not
+    self_play = json.loads((jobs[1].folder(out) / training.SELF_PLAY_EVALUATION).read_text())["rewards"]
+    assert len(self_play) == 2 and not (jobs[0].folder(out) / training.SELF_PLAY_EVALUATION).exists()
+    entry = cells["random0"]["ppo_sp+self"]
+    assert entry["seeds"] == 1 and entry["games"] == 2 and entry["mean"] == pytest.approx(np.mean(self_play))
+    assert "ppo_bc+self" not in cells["random0"] and set(entry["ratio"]) == {"ratio", "ci"}
 
 
 def test_the_cli_lists_resumable_commands_and_writes_the_cells_and_the_page(trained, tmp_path, capsys):
@@ -128,6 +134,7 @@ def test_the_cli_lists_resumable_commands_and_writes_the_cells_and_the_page(trai
     assert json.loads((tmp_path / "r.json").read_text())["ppo"]["training"]["ppo_sp"]["random0"]["seed0"]["steps"] == 6400
     text = page.read_text()
     assert "### PPO_BC+H_proxy" in text and "### PPO_SP+H_proxy" in text and "| ppo_sp | random0 | 1 | 6,400 |" in text
+    assert "### PPO_SP with itself (2019's SP+SP)" in text and "| random0 | `ppo_sp` | 1 | 151.9 |" in text
     assert (page.parent / "images" / "overcooked_ppo_curves.png").stat().st_size > 0
 
 

@@ -277,7 +277,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         for variant, layout in jobs(variants, chosen, layouts):
             print(f"{variant:<16} {layout:<22} {'done' if done(results, variant, layout) else 'to do'}")
         for job in train_jobs:
-            state = "done" if (job.folder(args.train_out) / training.EVALUATION).is_file() else "to do"
+            state = "done" if training.finished(job, args.train_out) else "to do"
             print(f"training\t{state}\t{shlex.join(training.command(job, args.train_out))}")
         return results
     if not args.page_only:

@@ -212,7 +212,12 @@ def _plateau(check: dict[str, Any] | None) -> str:
 def variant_table(results: dict[str, Any]) -> list[str]:
     """The PPO variants (``--train-variant``), beside the recipe's cell of the same layout."""
     cells = results.get("ppo", {}).get("layouts", {})
-    rows = [(layout, name, entry) for layout, row in cells.items() for name, entry in row.items() if name not in PPO_PAIRINGS]
+    rows = [
+        (layout, name, entry)
+        for layout, row in cells.items()
+        for name, entry in row.items()
+        if name not in PPO_PAIRINGS and not name.endswith("+self")
+    ]
     if not rows:
         return []
     lines = [
@@ -233,6 +238,30 @@ def variant_table(results: dict[str, Any]) -> list[str]:
         lines.append(
             f"| {layout} | `{rest}` | {both['seeds']} | {steps} | {entry['seat0']['mean']:.1f} / {entry['seat1']['mean']:.1f} "
             f"| {both['mean']:.1f} {_fmt_ci(both['ci'])} | {_ratio(both)} | {_ratio(recipe) if recipe else 'n/a'} | {gains} |"
+        )
+    return [*lines, ""]
+
+
+def self_play_table(results: dict[str, Any]) -> list[str]:
+    """PPO_SP with itself (``+self``: the recipe's and each variant's), against 2019's SP+SP."""
+    cells = results.get("ppo", {}).get("layouts", {})
+    rows = [(layout, name, entry) for layout in reference.OLD_NAMES for name, entry in cells.get(layout, {}).items()]
+    rows = [(layout, name, entry) for layout, name, entry in rows if name.endswith("+self")]
+    if not rows:
+        return []
+    lines = [
+        "### PPO_SP with itself (2019's SP+SP)",
+        "",
+        "The team's reward per game of the PPO_SP agent with itself, both sampling, 100 games per seed on fresh seeds: "
+        "the task skill self-play learned, apart from how it fits H_proxy.",
+        "",
+        "| layout | agent | seeds | 2019 SP+SP | ours (95 % CI) | ratio (95 % CI) |",
+        "|---|---|---|---|---|---|",
+    ]
+    for layout, name, entry in rows:
+        lines.append(
+            f"| {layout} | `{name.split('+')[0]}` | {entry['seeds']} | {reference.reference_cell(layout, 'sp+sp')[0]:.1f} "
+            f"| {entry['mean']:.1f} {_fmt_ci(entry['ci'])} | {_ratio(entry)} |"
         )
     return [*lines, ""]
 
@@ -364,6 +393,7 @@ def render(results: dict[str, Any], pretrained: Path | None = None) -> str:
     lines += seed_table(results)
     lines += human_table(results)
     lines += ppo_tables(results)
+    lines += self_play_table(results)
     lines += variant_table(results)
     lines += pi0_table(results, pretrained)
     lines += cost_table(results)

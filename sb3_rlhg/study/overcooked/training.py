@@ -86,6 +86,7 @@ VARIANTS = {
 }
 RUN_RECORD = "run.json"
 EVALUATION = "eval_h_proxy.json"
+SELF_PLAY_EVALUATION = "eval_self_play.json"  # PPO_SP with itself: 2019's SP+SP column
 
 
 @dataclass(frozen=True)
@@ -268,6 +269,37 @@ def evaluate(job: TrainJob, out: pathlib.Path, folder: pathlib.Path | None = Non
     return entry
 
 
+def evaluate_self_play(job: TrainJob, out: pathlib.Path) -> dict | None:
+    """PPO_SP (sampling) with itself, ``job.games`` games on fresh seeds (``20_000 + seed``), as 2019's SP+SP; written
+    to ``eval_self_play.json``, read if it is there. None for the other methods."""
+    if job.method != "ppo_sp":
+        return None
+    from stable_baselines3 import PPO
+
+    from sb3_rlhg.study.overcooked.self_play import self_play_games
+
+    path = job.folder(out) / SELF_PLAY_EVALUATION
+    if path.is_file():
+        return json.loads(path.read_text())
+    start = time.time()
+    policy = PPO.load(model_path(job, out), device="cpu").policy
+    entry: dict = {"rewards": self_play_games(policy, job.layout, job.games, 20_000 + job.seed).tolist()}
+    entry["seconds"] = round(time.time() - start, 1)
+    write_json_atomic(path, entry)
+    return entry
+
+
+def finished(job: TrainJob, out: pathlib.Path) -> bool:
+    """Whether ``job`` is trained and every evaluation of it is written."""
+    files = (EVALUATION, SELF_PLAY_EVALUATION) if job.method == "ppo_sp" else (EVALUATION,)
+    return all((job.folder(out) / name).is_file() for name in files)
+
+
+def self_play_cell_name(job: TrainJob) -> str:
+    """PPO_SP's cell with itself: ``ppo_sp+self``, or with a variant ``ppo_sp_settings_2019+self``."""
+    return cell_name(job).split("+")[0] + "+self"
+
+
 def cell_name(job: TrainJob) -> str:
     """The job's pairing in the results: ``ppo_bc+h_proxy``, or with a variant ``ppo_bc_scratch+h_proxy``."""
     pairing = METHODS[job.method]["pairing"]
@@ -285,16 +317,22 @@ def collect(jobs: list[TrainJob], out: pathlib.Path) -> tuple[dict, dict]:
 
     :return: ``layouts.<layout>.<pairing>.seat0|seat1`` = ``{"mean", "ci", "seeds", "games", "ratio", "per_seed"}``
         (the mean over seeds of each seed's mean, a hierarchical bootstrap CI over seeds and games, the ratio to
-        2019's cell; ``mean_of_seats`` pools each seed's two seats, against 2019's mean of both seats) and
-        ``training.<method>.<layout>`` = per seed its steps, train and evaluation seconds, plateau check and curve
+        2019's cell; ``mean_of_seats`` pools each seed's two seats, against 2019's mean of both seats), PPO_SP's
+        games with itself as ``layouts.<layout>.ppo_sp+self`` = ``{"mean", "ci", "seeds", "games", "ratio"}`` against
+        2019's SP+SP, and ``training.<method>.<layout>`` = per seed its steps, train and evaluation seconds, plateau
+        check and curve
     """
     from sb3_rlhg.study.overcooked import reference
     from sb3_rlhg.study.overcooked.pairings import seeds_ratio_ci
 
     rewards: dict = {}
     training: dict = {}
+    self_play: dict = {}
     for job in jobs:
         folder = job.folder(out)
+        if (folder / SELF_PLAY_EVALUATION).is_file():
+            played = json.loads((folder / SELF_PLAY_EVALUATION).read_text())["rewards"]
+            self_play.setdefault(job.layout, {}).setdefault(self_play_cell_name(job), {})[job.seed] = played
         if not (folder / RUN_RECORD).is_file() or not (folder / EVALUATION).is_file():
             continue
         record, played = json.loads((folder / RUN_RECORD).read_text()), json.loads((folder / EVALUATION).read_text())
@@ -328,6 +366,11 @@ def collect(jobs: list[TrainJob], out: pathlib.Path) -> tuple[dict, dict]:
             both = [np.asarray(by_seat["seat0"][k] + by_seat["seat1"][k], dtype=float) for k in seeds]
             summary = seeds_ratio_ci(both, reference.reference_cell(layout, base_pairing(pairing)))
             layouts[layout][pairing]["mean_of_seats"] = {**summary, "games": len(both[0])}
+    for layout, by_name in self_play.items():
+        for name, by_seed in by_name.items():
+            per_seed = [np.asarray(by_seed[k], dtype=float) for k in sorted(by_seed)]
+            summary = seeds_ratio_ci(per_seed, reference.reference_cell(layout, "sp+sp"))
+            layouts.setdefault(layout, {})[name] = {**summary, "games": len(per_seed[0])}
     return layouts, training
 
 
@@ -444,9 +487,10 @@ def commit_pi0(layout: str, out: pathlib.Path, seed: int = 0, force: bool = Fals
 
 
 def run_job(job: TrainJob, out: pathlib.Path) -> None:
-    """Train the job's run unless it is done, then evaluate it with H_proxy unless that is done."""
+    """Train the job's run unless it is done, then evaluate it with H_proxy (and PPO_SP with itself) unless done."""
     train(job, out)
     evaluate(job, out)
+    evaluate_self_play(job, out)
 
 
 def command(job: TrainJob, out: pathlib.Path) -> list[str]:
