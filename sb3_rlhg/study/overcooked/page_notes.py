@@ -110,21 +110,35 @@ Read in human_aware_rl (master: `ppo/ppo.py`'s defaults, `experiments/ppo_{bc,sp
 7. **The same:** the scoring (100 games per seat with H_proxy, both sampling, H_proxy unblocking when stuck, 400
    steps), the dynamics, the clones' training data.
 
-## Where a PPO cell misses, measured (2026-12-22, seed 0 unless said)
+## Where a PPO cell misses, measured (2026-12-22)
 
 - **PPO_BC on random0** (0.61 at 600k steps over 3 seeds): its curves still rose at 600k (last quarter +4.6 %,
   +19.9 %, +31.6 % on the quarter before, seeds 0-2). Seed 0 continued (`--extend`, the pi_0 table): with H_proxy
   57.2 at 1.2M steps, 71.2 (1.05x of 2019's 67.9) at 2.4M, 79.4 (1.17x) at 4.8M, where it plateaued (+1.5 %).
   The miss is the steps: 2019 trained 9e6. On the other four layouts PPO_BC is 1.09-1.95x of 2019's, not
   investigated.
-- **PPO_SP** (seed 0; at 3M seed 1 also on cramped_room, 43.4, and asymmetric_advantages, 67.8; seed 0 puts 2 of
-  5 layouts within 20 % at 600k and at 3M samples; the 600k runs:
-  `--methods ppo_sp --seeds 0 --steps 600000 --train-out runs/overcooked_benchmark_sp600k`): with H_proxy, 600k /
-  3M samples, ratio to 2019 in brackets: cramped_room 89.8 (0.86) / 66.4 (0.64), asymmetric_advantages 69.5 (0.99) /
-  59.8 (0.85), coordination_ring 31.0 (0.44) / 40.0 (0.57), random0 19.0 (0.62) / 29.2 (0.96), random3 1.4 (0.04) /
-  1.0 (0.03). On cramped_room training longer raised self-play's soups (6.5 a game at 600k, 11.0 from 0.9M on)
-  and lowered the score with H_proxy: self-play's conventions drift from the human's. On random3 self-play never
-  found a soup in 3M samples (its self-play curve is 0 throughout). 2019's PPO_SP differs in what item 5 lists
-  (entropy 0.1 against our 0.01, the shaped reward annealed to 0, larger updates) and in training on one seat's
-  samples (item 1); none of these is measured here yet, so the SP cells are not explained beyond the steps.
+- **PPO_SP** (3 seeds at 3M samples; 2 of 5 within 20 %: asymmetric_advantages 0.93, random0 0.88; out:
+  cramped_room 0.46, coordination_ring 0.70, random3 0.05). It is not the task skill: with itself (the SP+SP table)
+  it makes 1.10x, 2.86x, 1.30x and 1.60x of 2019's SP+SP on the first four layouts. What misses is its play with
+  H_proxy:
+  - Longer self-play lowered it. The 600k runs (`--methods ppo_sp --seeds 0 --steps 600000 --train-out
+    runs/overcooked_benchmark_sp600k`), seed 0, 600k / 3M samples: cramped_room 89.8 / 66.4, asymmetric_advantages
+    69.5 / 59.8, coordination_ring 31.0 / 40.0, random0 19.0 / 29.2, random3 1.4 / 1.0; on cramped_room self-play's
+    own soups rose meanwhile (6.5 a game at 600k, 11.0 from 0.9M on): its conventions drift from the human's.
+  - 2019's two SP settings that the recipe lacks, entropy 0.1 (ours 0.01) and the shaped reward annealed to 0
+    (over 2019's fraction of its run: the `settings_2019` variant, taken from 2019's `ppo/ppo.py` and
+    `ppo_sp_experiments.sh`, not tuned here), seeds 0-1 (the variants table): cramped_room 140.4 (1.35x; the
+    recipe 47.3), asymmetric_advantages 73.1 (1.04x; 65.1), coordination_ring 60.8 (0.87x; 49.0), random0 11.2
+    (0.37x; 27.0), random3 5.2 (0.17x; 1.5). On cramped_room and coordination_ring they are most of the miss (+93
+    and +12 reward; cramped_room then overshoots 2019 by 35 %). On random0 they lose: annealed within the first
+    third of our 3M samples (2019: 2.5M of 7.5M game steps, 5-10x our run), self-play there collapsed to 7.5 reward
+    with itself. These runs' self-play curves still rose at 3M (coordination_ring +33 % and +23 % in the last
+    quarter), so they are not plateaued. With these settings 2 of 5 layouts are within 20 % as well (asymmetric_advantages,
+    coordination_ring).
+  - random3: self-play never delivered a soup in 3M samples, on any of the 5 runs (its curve and SP+SP are 0). In
+    one game of seed 0 with itself it potted 6 onions and never picked up a dish: it stopped at the shaped
+    reward's first step. 2019 trained 8e6 game steps with a conv net on the lossless masks (items 2 and 4); neither
+    is measured here.
+  - The recipe is kept. Taking `settings_2019` would be one decision for all five layouts, from 2019's code; never a
+    choice per layout by the H_proxy score, which would tune on the partner that scores it.
 """
