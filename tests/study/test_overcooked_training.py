@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from sb3_rlhg.study.overcooked import cli, training
+from sb3_rlhg.study.overcooked.self_play import SELF_PLAY_EVALUATION
 from sb3_rlhg.study.overcooked.training import TrainJob
 
 TINY = {"steps": 6400, "eval_freq": 800, "eval_episodes": 4, "games": 2}
@@ -113,8 +114,8 @@ def test_collect_fills_the_cells_of_the_table_and_the_costs(trained):
         assert entry["mean_of_seats"]["games"] == 4
     assert set(costs) == {"ppo_bc", "ppo_sp"} and costs["ppo_bc"]["random0"]["seed0"]["steps"] == 6400
     # PPO_SP also played itself (2019's SP+SP column); PPO_BC did not
-    self_play = json.loads((jobs[1].folder(out) / training.SELF_PLAY_EVALUATION).read_text())["rewards"]
-    assert len(self_play) == 2 and not (jobs[0].folder(out) / training.SELF_PLAY_EVALUATION).exists()
+    self_play = json.loads((jobs[1].folder(out) / SELF_PLAY_EVALUATION).read_text())["rewards"]
+    assert len(self_play) == 2 and not (jobs[0].folder(out) / SELF_PLAY_EVALUATION).exists()
     entry = cells["random0"]["ppo_sp+self"]
     assert entry["seeds"] == 1 and entry["games"] == 2 and entry["mean"] == pytest.approx(np.mean(self_play))
     assert "ppo_bc+self" not in cells["random0"] and set(entry["ratio"]) == {"ratio", "ci"}

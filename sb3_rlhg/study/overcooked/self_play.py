@@ -4,13 +4,21 @@ et al. 2019 trained it, with the zoo entry's hyperparameters; its curve is self-
 
 from __future__ import annotations
 
+import json
 import pathlib
+import time
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from sb3_rlhg.files import write_json_atomic
+
 if TYPE_CHECKING:
     from sb3_rlhg.study.overcooked.training import TrainJob
+
+
+#: PPO_SP with itself: 2019's SP+SP column
+SELF_PLAY_EVALUATION = "eval_self_play.json"
 
 
 def self_play_hyperparameters(config: pathlib.Path, layout: str) -> tuple[dict, int]:
@@ -88,3 +96,26 @@ def train_self_play(
     model.save(folder / "model.zip")
     np.savez(folder / "evaluations.npz", timesteps=np.array(timesteps), results=np.array(results))
     env.close()
+
+
+def evaluate_self_play(job: TrainJob, out: pathlib.Path) -> dict | None:
+    """PPO_SP (sampling) with itself, ``job.games`` games on fresh seeds (``20_000 + seed``), as 2019's SP+SP; written
+    to ``eval_self_play.json``, read if it is there. None for the other methods."""
+    if job.method != "ppo_sp":
+        return None
+    from stable_baselines3 import PPO
+
+    path = job.folder(out) / SELF_PLAY_EVALUATION
+    if path.is_file():
+        return json.loads(path.read_text())
+    start = time.time()
+    policy = PPO.load(job.folder(out) / "model.zip", device="cpu").policy
+    entry: dict = {"rewards": self_play_games(policy, job.layout, job.games, 20_000 + job.seed).tolist()}
+    entry["seconds"] = round(time.time() - start, 1)
+    write_json_atomic(path, entry)
+    return entry
+
+
+def self_play_cell_name(job: TrainJob) -> str:
+    """PPO_SP's cell with itself: ``ppo_sp+self``, or with a variant ``ppo_sp_settings_2019+self``."""
+    return f"{job.name}+self"

@@ -28,7 +28,7 @@ import numpy as np
 
 from sb3_rlhg.files import write_json_atomic
 from sb3_rlhg.study.machine import machine
-from sb3_rlhg.study.overcooked.self_play import train_self_play
+from sb3_rlhg.study.overcooked.self_play import SELF_PLAY_EVALUATION, evaluate_self_play, self_play_cell_name, train_self_play
 from sb3_rlhg.study.runs import ROOT, run_logged, zoo_outputs
 
 #: the benchmark's zoo hyperparameters, one entry per layout
@@ -66,10 +66,8 @@ VARIANTS = {
         "params": {"init_policy_from": None},
         "description": "the actor from scratch, as 2019 trained PPO (not from the BC clone)",
     },
-    # 2019's self-play settings that this recipe does not share (human_aware_rl's ppo/ppo.py and
-    # experiments/ppo_sp_experiments.sh): entropy 0.1 (ours 0.01) and the shaped reward annealed to 0 over
-    # REW_SHAPING_HORIZON of PPO_RUN_TOT_TIMESTEPS game steps (2.5e6 of 6e6, 7e6, 1e7 (3.5e6), 7.5e6, 8e6). Their
-    # runs are 4-7x longer than ours, so the anneal keeps 2019's fraction of the run, not its step count.
+    # 2019's SP settings not in this recipe (human_aware_rl's ppo/ppo.py, experiments/ppo_sp_experiments.sh): entropy
+    # 0.1, shaping annealed over REW_SHAPING_HORIZON of PPO_RUN_TOT_TIMESTEPS, a fraction kept (their runs: 4-7x ours)
     "settings_2019": {
         "methods": ("ppo_sp",),
         "params": {"ent_coef": 0.1},
@@ -80,13 +78,11 @@ VARIANTS = {
             "random0": 2.5 / 7.5,
             "random3": 2.5 / 8,
         },
-        "description": "PPO_SP with 2019's entropy bonus 0.1 and its shaped reward annealed to 0 (over 2019's fraction "
-        "of the run)",
+        "description": "PPO_SP with 2019's entropy bonus 0.1 and shaped reward annealed to 0 (2019's fraction of a run)",
     },
 }
 RUN_RECORD = "run.json"
 EVALUATION = "eval_h_proxy.json"
-SELF_PLAY_EVALUATION = "eval_self_play.json"  # PPO_SP with itself: 2019's SP+SP column
 
 
 @dataclass(frozen=True)
@@ -126,9 +122,13 @@ class TrainJob:
     def env_id(self) -> str:
         return f"rlhg/Overcooked-{self.layout}-v0"
 
+    @property
+    def name(self) -> str:
+        """The method, and its variant if any (``ppo_sp_settings_2019``): the run folder's and the cells' name."""
+        return f"{self.method}_{self.variant}" if self.variant else self.method
+
     def folder(self, out: pathlib.Path) -> pathlib.Path:
-        method = f"{self.method}_{self.variant}" if self.variant else self.method
-        return pathlib.Path(out, method, self.layout, f"seed{self.seed}")
+        return pathlib.Path(out, self.name, self.layout, f"seed{self.seed}")
 
     def zoo_command(self, out: pathlib.Path) -> list[str]:
         """The zoo CLI command that trains this run into its folder."""
@@ -269,35 +269,10 @@ def evaluate(job: TrainJob, out: pathlib.Path, folder: pathlib.Path | None = Non
     return entry
 
 
-def evaluate_self_play(job: TrainJob, out: pathlib.Path) -> dict | None:
-    """PPO_SP (sampling) with itself, ``job.games`` games on fresh seeds (``20_000 + seed``), as 2019's SP+SP; written
-    to ``eval_self_play.json``, read if it is there. None for the other methods."""
-    if job.method != "ppo_sp":
-        return None
-    from stable_baselines3 import PPO
-
-    from sb3_rlhg.study.overcooked.self_play import self_play_games
-
-    path = job.folder(out) / SELF_PLAY_EVALUATION
-    if path.is_file():
-        return json.loads(path.read_text())
-    start = time.time()
-    policy = PPO.load(model_path(job, out), device="cpu").policy
-    entry: dict = {"rewards": self_play_games(policy, job.layout, job.games, 20_000 + job.seed).tolist()}
-    entry["seconds"] = round(time.time() - start, 1)
-    write_json_atomic(path, entry)
-    return entry
-
-
 def finished(job: TrainJob, out: pathlib.Path) -> bool:
     """Whether ``job`` is trained and every evaluation of it is written."""
     files = (EVALUATION, SELF_PLAY_EVALUATION) if job.method == "ppo_sp" else (EVALUATION,)
     return all((job.folder(out) / name).is_file() for name in files)
-
-
-def self_play_cell_name(job: TrainJob) -> str:
-    """PPO_SP's cell with itself: ``ppo_sp+self``, or with a variant ``ppo_sp_settings_2019+self``."""
-    return cell_name(job).split("+")[0] + "+self"
 
 
 def cell_name(job: TrainJob) -> str:
@@ -317,10 +292,9 @@ def collect(jobs: list[TrainJob], out: pathlib.Path) -> tuple[dict, dict]:
 
     :return: ``layouts.<layout>.<pairing>.seat0|seat1`` = ``{"mean", "ci", "seeds", "games", "ratio", "per_seed"}``
         (the mean over seeds of each seed's mean, a hierarchical bootstrap CI over seeds and games, the ratio to
-        2019's cell; ``mean_of_seats`` pools each seed's two seats, against 2019's mean of both seats), PPO_SP's
-        games with itself as ``layouts.<layout>.ppo_sp+self`` = ``{"mean", "ci", "seeds", "games", "ratio"}`` against
-        2019's SP+SP, and ``training.<method>.<layout>`` = per seed its steps, train and evaluation seconds, plateau
-        check and curve
+        2019's cell; ``mean_of_seats`` pools each seed's two seats, against 2019's mean of both seats), PPO_SP with
+        itself as ``layouts.<layout>.ppo_sp+self`` = ``{"mean", "ci", "seeds", "games", "ratio"}`` (2019's SP+SP),
+        and ``training.<method>.<layout>`` = per seed its steps, train and evaluation seconds, plateau check, curve
     """
     from sb3_rlhg.study.overcooked import reference
     from sb3_rlhg.study.overcooked.pairings import seeds_ratio_ci
