@@ -192,21 +192,26 @@ def ppo_tables(results: dict[str, Any]) -> list[str]:
     return lines
 
 
+def _flat_zero(check: dict[str, Any]) -> bool:
+    """Both quarters of a plateau check at 0 (its gain is then infinite, not a rise)."""
+    return check.get("relative_gain") == float("inf") and check.get("last_quarter_mean") == 0
+
+
 def _gain(check: dict[str, Any]) -> str:
     """A plateau check's last quarter against the one before (a quarter of 0 has no ratio: said in words)."""
     gain = check.get("relative_gain")
     if gain is None:
         return "n/a"
     if gain == float("inf"):
-        return "0 in both quarters" if check.get("last_quarter_mean") == 0 else "up from 0"
+        return "0 in both quarters" if _flat_zero(check) else "up from 0"
     return f"{gain:+.1%}"
 
 
 def _plateau(check: dict[str, Any] | None) -> str:
     if not check:
         return "n/a"
-    flat_zero = check["relative_gain"] == float("inf") and check.get("last_quarter_mean") == 0
-    return f"{_gain(check)} ({'plateaued' if check['plateaued'] else 'never rose' if flat_zero else 'still rising'})"
+    state = "plateaued" if check["plateaued"] else "never rose" if _flat_zero(check) else "still rising"
+    return f"{_gain(check)} ({state})"
 
 
 def variant_table(results: dict[str, Any]) -> list[str]:
@@ -245,8 +250,12 @@ def variant_table(results: dict[str, Any]) -> list[str]:
 def self_play_table(results: dict[str, Any]) -> list[str]:
     """PPO_SP with itself (``+self``: the recipe's and each variant's), against 2019's SP+SP."""
     cells = results.get("ppo", {}).get("layouts", {})
-    rows = [(layout, name, entry) for layout in reference.OLD_NAMES for name, entry in cells.get(layout, {}).items()]
-    rows = [(layout, name, entry) for layout, name, entry in rows if name.endswith("+self")]
+    rows = [
+        (layout, name, entry)
+        for layout in reference.OLD_NAMES
+        for name, entry in cells.get(layout, {}).items()
+        if name.endswith("+self")
+    ]
     if not rows:
         return []
     lines = [

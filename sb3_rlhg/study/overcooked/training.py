@@ -277,8 +277,7 @@ def finished(job: TrainJob, out: pathlib.Path) -> bool:
 
 def cell_name(job: TrainJob) -> str:
     """The job's pairing in the results: ``ppo_bc+h_proxy``, or with a variant ``ppo_bc_scratch+h_proxy``."""
-    pairing = METHODS[job.method]["pairing"]
-    return pairing.replace("+", f"_{job.variant}+", 1) if job.variant else pairing
+    return f"{job.name}+{METHODS[job.method]['pairing'].split('+', 1)[1]}"
 
 
 def base_pairing(name: str) -> str:
