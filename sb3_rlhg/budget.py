@@ -8,20 +8,24 @@ human-present episodes. Its Lagrangian ``J_H + λ (J_T - b)`` is ascended along 
 ``A + α Â_H`` with ``α = 1 / λ``: a constraint with slack wants a small λ (a large α), a violated one a large λ (a small
 α). Plain gradient steps on the multiplier oscillate (Stooke, Achiam and Abbeel 2020, "Responsive Safety in
 Reinforcement Learning by PID Lagrangian Methods", ICML); their remedy is a PID controller on the constraint error. We
-apply it to α directly, with the error the *slack* ``e = retention - task_retention`` (> 0: the task has room):
+apply it to α, on the scale ``z = log(1 + α)``, with the error the *slack* ``e = retention - task_retention`` (> 0: the
+task has room):
 
-- the integral ``I <- clip(I + k_i e, 0, alpha_max)`` is the dual ascent of Stooke et al.'s Eq. 5 with α in place of
-  λ, clamped so that it cannot wind up beyond what α may take;
+- the scale: ``z`` is α itself near 0 and ``log α`` for large α, so a step of the controller adds to a small α and
+  multiplies a large one. One set of gains then serves games whose α at the bound differ by orders of magnitude
+  (``docs/discussion/budget.md`` measures two); on α itself, gains fast enough for the one overshoot on the other;
+- the integral ``I <- clip(I + k_i e, 0, log(1 + alpha_max))`` is the dual ascent of Stooke et al.'s Eq. 5 on ``z``
+  in place of λ, clamped so that it cannot wind up beyond what α may take;
 - the proportional term acts on an exponential moving average of the slack (their ``delta_p`` EMA), since one
   rollout's episodes are a noisy measure;
 - the derivative term acts only against a *falling* smoothed retention (their ``max(0, dJ_C)`` on a rising cost): it
   lowers α before the budget is crossed, which damps the overshoot;
-- ``α = clip(k_p ē + I - k_d max(0, -Δr̄), 0, alpha_max)``.
+- ``α = exp(clip(k_p ē + I - k_d max(0, -Δr̄), 0, log(1 + alpha_max))) - 1``.
 
 At ``task_retention = 1`` the slack is never positive on average (every α > 0 trades some task for the human), so the
 integral stays at 0 and α near 0: the agent stays π_0, which is PPO continued. The controller is written by hand here
 because the libraries that have one (OmniSafe's ``PIDLagrangian``) bring their own training stack and a cost, not a
-reward-weight, convention; it is 40 lines of arithmetic.
+reward-weight, convention; it is 50 lines of arithmetic.
 """
 
 from __future__ import annotations
@@ -51,8 +55,8 @@ class TaskBudget:
 
     :param task_retention: the share of the reference task return to keep, in (0, 1] (e.g. 0.95)
     :param reference: π_0's task return with the human; None until measured (RLHG's Stage I measures it, HRE a warm-up)
-    :param k_p: proportional gain, on the smoothed slack
-    :param k_i: integral gain: how fast α grows per rollout per unit of slack
+    :param k_p: proportional gain, on the smoothed slack (in ``log(1 + α)``, as every gain)
+    :param k_i: integral gain: how fast ``log(1 + α)`` grows per rollout per unit of slack
     :param k_d: derivative gain, against a falling smoothed retention
     :param ema: weight of the past in the exponential moving average of the measured retention, in [0, 1)
     :param alpha_init: α before the first measurement
@@ -62,14 +66,15 @@ class TaskBudget:
     task_retention: float
     reference: float | None = None
     k_p: float = 2.0
-    k_i: float = 2.0
+    k_i: float = 3.0
     k_d: float = 4.0
     ema: float = 0.5
     alpha_init: float = 0.0
-    alpha_max: float = 10.0
-    # the controller's state, saved and resumed with the model
+    alpha_max: float = 1000.0
+    # the controller's state, saved and resumed with the model; ``integral`` is on the scale log(1 + α)
     alpha: float = field(default=math.nan)
     integral: float = field(default=math.nan)
+    scale: str = "log1p"
     smoothed_retention: float | None = None
     smoothed_slack: float = 0.0
     last_retention: float | None = None
@@ -87,7 +92,9 @@ class TaskBudget:
         if math.isnan(self.alpha):
             self.alpha = self.alpha_init
         if math.isnan(self.integral):
-            self.integral = self.alpha_init
+            self.integral = math.log1p(self.alpha_init)
+        if self.scale != "log1p":
+            raise ValueError(f"TaskBudget scale must be 'log1p', got {self.scale!r}")
 
     def set_reference(self, reference: float) -> None:
         """Set π_0's task return with the human; it must be positive for a retention ratio to mean anything."""
@@ -118,10 +125,11 @@ class TaskBudget:
         self.smoothed_retention = retention if previous is None else self.ema * previous + (1 - self.ema) * retention
         slack = retention - self.task_retention
         self.smoothed_slack = self.ema * self.smoothed_slack + (1 - self.ema) * slack
-        self.integral = min(max(self.integral + self.k_i * slack, 0.0), self.alpha_max)
+        top = math.log1p(self.alpha_max)
+        self.integral = min(max(self.integral + self.k_i * slack, 0.0), top)
         falling = 0.0 if previous is None else max(0.0, previous - self.smoothed_retention)
         raw = self.k_p * self.smoothed_slack + self.integral - self.k_d * falling
-        self.alpha = min(max(raw, 0.0), self.alpha_max)
+        self.alpha = min(math.expm1(min(max(raw, 0.0), top)), self.alpha_max)
         self.updates += 1
         return self.alpha
 
@@ -131,4 +139,9 @@ class TaskBudget:
 
     @classmethod
     def from_state_dict(cls, state: dict[str, Any]) -> TaskBudget:
+        """The controller as saved; one saved by the earlier controller on α itself (no ``scale`` key) resumes with its
+        integral moved to log(1 + α), and its saved gains."""
+        state = dict(state)
+        if "scale" not in state:
+            state["integral"] = math.log1p(max(float(state["integral"]), 0.0))
         return cls(**state)

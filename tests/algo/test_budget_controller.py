@@ -85,3 +85,21 @@ def test_a_reference_that_is_not_positive_is_a_clear_error(reference):
 def test_update_before_the_reference_is_measured_is_an_error():
     with pytest.raises(RuntimeError, match="reference"):
         TaskBudget(task_retention=0.95).update([1.0])
+
+
+def test_the_same_gains_reach_a_bound_that_lies_at_a_large_alpha():
+    """On log(1 + α) the controller multiplies a large α: a bound at α = 100 is reached as one at α = 2.5 is."""
+    budget = TaskBudget(task_retention=0.95, reference=20.0)
+    alphas, retentions = run(budget, LaggedAgent(slope=0.0005, noise=0.04), updates=120)
+    assert 0.93 <= np.mean(retentions[-40:]) <= 0.97
+    assert 60.0 < np.mean(alphas[-40:]) < 160.0
+    assert alphas[30] > 10 * alphas[10] > 0.0, "with slack at a large α, α grows by factors, not by steps"
+
+
+def test_a_controller_saved_on_alpha_itself_resumes_with_its_alpha_on_the_log_scale():
+    saved = TaskBudget(task_retention=0.95, reference=20.0).state_dict()
+    del saved["scale"]
+    saved.update(integral=2.0, alpha=2.0)  # as the controller on α itself saved them
+    resumed = TaskBudget.from_state_dict(saved)
+    assert resumed.integral == pytest.approx(math.log1p(2.0)) and resumed.alpha == 2.0
+    assert resumed.update([19.0]) == pytest.approx(math.expm1(math.log1p(2.0)), rel=1e-9), "at no slack α stays"
