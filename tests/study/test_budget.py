@@ -173,3 +173,26 @@ def test_a_tiny_budget_study_as_jobs(tmp_path, monkeypatch):
     for entry in tag["budget"].values():
         assert entry["seeds"] == [0] and entry["task_retention"] > 0 and entry["train_seconds"] >= 0
     assert tag["train_seconds"]["hre"]["sweep"] is not None
+
+
+def test_the_budget_page_shows_the_sweeps_points_and_its_figure(tmp_path):
+    planned = _known_study(tmp_path)
+    frontiers = summary.frontier_summary(tmp_path, planned, reps=50)
+    tag = budget.budget_summary(tmp_path, planned, frontiers, reps=50)["games"]["Tag"]
+    assert list(tag["points"]) == ["ppo_continued", "hre_alpha1", "hre_alpha2", "rlhg_gain_alpha1", "rlhg_gain_alpha2"]
+    text = budget.page({"machine": frontiers["machine"], "games": {"Tag": tag}})
+    assert "| hre_alpha2 | 2 | 18.000 [18.000, 18.000] | 6.000 [6.000, 6.000] | 0.900 | 1.500 |" in text
+    assert "![Tag: the frontiers and the budget runs](images/budget_Tag.png)" in text
+    assert [path.name for path in budget.figures(tmp_path, {"games": {"Tag": tag}})] == ["budget_Tag.png"]
+
+
+def test_publish_budget_writes_the_budget_alone(tmp_path, monkeypatch):
+    out, root = tmp_path / "out", tmp_path / "root"
+    _known_study(out)
+    monkeypatch.setattr(cli, "ROOT", root)
+    args = ["--games", "Tag", "--seeds", "0", "1", "--alphas", "1", "2", "--methods", "hre", "rlhg_gain"]
+    cli.main([*args, "--retentions", "0.95", "0.9", "--out", str(out), "--summarize-only", "--publish", "budget"])
+    written = sorted(str(path.relative_to(root)) for path in root.rglob("*") if path.is_file())
+    assert written == ["docs/results/budget.md", "docs/results/images/budget_Tag.png", "results/budget.json"]
+    with pytest.raises(SystemExit):  # no budget runs to publish
+        cli.main([*args, "--out", str(out), "--summarize-only", "--publish", "budget"])

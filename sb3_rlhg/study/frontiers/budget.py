@@ -10,7 +10,10 @@ controller sets alpha to keep that share of pi_0's task return with the human. P
   ``train_seconds`` (the sum over its seeds' runs); ``budget_targets.<method>`` every target run;
 - ``matched.<method>``: the fixed-alpha frontier's human ratio at matched retention (the frontiers' own, over PPO
   continued), with the alphas, seeds and ``train_seconds`` of the sweep (PPO continued and every alpha, every seed);
-- ``train_seconds.<method>``: ``{sweep, budget, budget_over_sweep}``.
+- ``train_seconds.<method>``: ``{sweep, budget, budget_over_sweep}``;
+- ``points``: the mean task and human returns (95 % CIs) of PPO continued and of each fixed alpha of the budget
+  methods, so that the page shows where the sweep crosses the bound; ``figure``: the frontier figure with the budget
+  runs beside it (``images/budget_<game>.png``).
 
 ``<method>`` is ``hre`` or ``rlhg`` (the ``gain`` mode), as in ``results/summary.json``.
 """
@@ -19,12 +22,13 @@ from __future__ import annotations
 
 import json
 import pathlib
+import shutil
 
 import numpy as np
 
 from sb3_rlhg.study.frontiers.plan import BUDGET_METHODS, RETENTIONS
 from sb3_rlhg.study.frontiers.summary import CONTINUED, SUMMARY_METHODS, _episodes, _on_frontier
-from sb3_rlhg.study.publish import describe_machine, discussion_link, machine
+from sb3_rlhg.study.publish import IMAGES, describe_machine, discussion_link, machine
 from sb3_rlhg.study.runs import GAMES, RUN_RECORD, Run
 from sb3_rlhg.study.stats import RETENTION, ratios_to_reference
 
@@ -75,6 +79,14 @@ def budget_summary(out: pathlib.Path, runs: list[Run], frontiers: dict, reps: in
         continued, continued_seeds = _evaluations(out, [run for run in game_runs if run.method == CONTINUED], partner)
         matched_of = frontiers["games"].get(game, {}).get(partner, {}).get("matched_retention", {})
         entry: dict = {"headline_partner": partner, "budget": {}, "budget_targets": {}, "matched": {}, "train_seconds": {}}
+        points = frontiers["games"].get(game, {}).get(partner, {}).get("points", {})
+        sweep_names = [r.name for r in game_runs if r.method == CONTINUED or any(_on_frontier(r, m) for m in NAMES)]
+        entry["points"] = {
+            name: {key: points[name][key] for key in ("task", "task_ci", "human", "human_ci", "seeds")}
+            for name in dict.fromkeys(sweep_names)
+            if name in points
+        }
+        entry["figure"] = f"{IMAGES}/{figure_name(game)}"
         for method, key in NAMES.items():
             targets = sorted({r.task_retention for r in game_runs if r.method == method and r.task_retention is not None})
             rows = {}
@@ -107,6 +119,24 @@ def budget_summary(out: pathlib.Path, runs: list[Run], frontiers: dict, reps: in
     return {"machine": machine(), "games": games}
 
 
+def figure_name(game: str) -> str:
+    """The budget page's figure of ``game``: its headline frontier, the budget runs drawn beside it."""
+    return f"budget_{game}.png"
+
+
+def figures(out: pathlib.Path, summary: dict) -> list[pathlib.Path]:
+    """The budget page's figures, copied from the frontiers' own (``<out>/images/frontier_<game>_<partner>.png``,
+    which draw the budget runs and the bound) under the budget's names; the games without one are skipped."""
+    copied = []
+    for game, entry in summary["games"].items():
+        source = out / IMAGES / f"frontier_{game}_{entry['headline_partner']}.png"
+        if source.exists():
+            target = out / IMAGES / figure_name(game)
+            shutil.copy(source, target)
+            copied.append(target)
+    return copied
+
+
 def _ci(value: float, ci: list[float]) -> str:
     return f"{value:.3f} [{ci[0]:.3f}, {ci[1]:.3f}]"
 
@@ -118,6 +148,8 @@ def page(summary: dict) -> str:
     lines += [discussion_link(PAGE), ""]
     for game, entry in summary["games"].items():
         lines += [f"## {game} with {entry['headline_partner']}", ""]
+        if entry.get("figure"):
+            lines += [f"![{game}: the frontiers and the budget runs]({entry['figure']})", ""]
         lines += ["Budget runs: evaluated task retention and human ratio against pi_0, and against PPO continued:", ""]
         lines += ["| method | target | seeds | task retention | human ratio | vs PPO continued: task, human | train s |"]
         lines += ["|---|---|---|---|---|---|---|"]
@@ -140,5 +172,14 @@ def page(summary: dict) -> str:
             seconds = "-" if matched["train_seconds"] is None else matched["train_seconds"]
             ratio = _ci(matched["human_ratio"], matched["human_ratio_ci"])
             lines.append(f"| {key} | {alphas} | {len(matched['seeds'])} | {ratio} | {seconds} | {share or '-'} |")
+        continued = entry.get("points", {}).get(CONTINUED)
+        if continued:
+            lines += ["", "The sweep's points (means over seeds, 95 % CIs), and their ratios to PPO continued's:", ""]
+            lines += ["| agent | seeds | task | human | task / PPO continued | human / PPO continued |"]
+            lines += ["|---|---|---|---|---|---|"]
+            for name, point in entry["points"].items():
+                task, human = _ci(point["task"], point["task_ci"]), _ci(point["human"], point["human_ci"])
+                ratios = f"{point['task'] / continued['task']:.3f} | {point['human'] / continued['human']:.3f}"
+                lines.append(f"| {name} | {len(point['seeds'])} | {task} | {human} | {ratios} |")
         lines.append("")
     return "\n".join(lines)

@@ -7,6 +7,8 @@ here one run after the other, as a list of jobs for any scheduler (``--list``) o
     .venv/bin/python scripts/study_frontiers.py --games KAZ --alphas 2 --methods hre rlhg_gain
     .venv/bin/python scripts/study_frontiers.py --games Tag --retentions 0.95 0.9   # and the budget runs beside
     .venv/bin/python scripts/study_frontiers.py --summarize-only --publish   # results/, docs/results/frontiers.md
+    .venv/bin/python scripts/study_frontiers.py --games Tag --alphas 2 8 32 128 --retentions 0.95 0.9 \
+        --out runs/budget_Tag --summarize-only --publish budget   # results/budget.json, docs/results/budget.md only
 
 Writes ``<out>/frontiers.json`` and ``<out>/results.md`` (figures in ``<out>/images/``); ``--publish`` also writes
 ``results/frontiers.json``, ``results/summary.json`` (with the first study's games the frontiers did not run) and
@@ -15,7 +17,8 @@ Writes ``<out>/frontiers.json`` and ``<out>/results.md`` (figures in ``<out>/ima
 With ``--retentions``, HRE and RLHG ``gain`` (those of ``--methods``) also train under each task budget
 (``task_retention``, no alpha: :func:`~sb3_rlhg.study.frontiers.plan.budget_runs`); the summary then also writes
 ``<out>/budget.json`` and ``<out>/budget.md``, and ``--publish`` ``results/budget.json`` and
-the page ``budget.md`` in ``docs/results/`` (:mod:`sb3_rlhg.study.frontiers.budget`).
+the page ``budget.md`` in ``docs/results/`` (:mod:`sb3_rlhg.study.frontiers.budget`); ``--publish budget`` writes
+those alone, so that a budget measurement with its own sweep leaves the published frontiers as they are.
 ``--alphas`` with no value runs no fixed alpha.
 """
 
@@ -63,9 +66,17 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--scale", type=float, default=1.0, help="multiply every step budget (smoke runs)")
     parser.add_argument("--out", type=pathlib.Path, default=ROOT / "runs" / "frontiers")
     parser.add_argument("--summarize-only", action="store_true")
-    parser.add_argument("--publish", action="store_true", help="write results/ and docs/results/frontiers.md")
+    parser.add_argument(
+        "--publish",
+        nargs="?",
+        const="all",
+        choices=["all", "budget"],
+        help="write results/ and docs/results/frontiers.md (and the budget's); 'budget': the budget's alone",
+    )
     jobs.add_arguments(parser)
     args = parser.parse_args(argv)
+    if args.publish == "budget" and not args.retentions:
+        parser.error("--publish budget needs --retentions (the budget runs to publish)")
     runs = plan.plan(args.games, args.seeds, tuple(args.alphas), tuple(args.methods), tuple(args.retentions))
     if not (args.list or args.summarize_only):
         check_pretrained(runs)
@@ -76,12 +87,15 @@ def main(argv: list[str] | None = None) -> None:
     write_page(args.out / "results.md", page.page(frontiers, ROOT / "results"))
     print(f"wrote {args.out / 'frontiers.json'} and {args.out / 'results.md'}")
     budgets = budget.budget_summary(args.out, runs, frontiers) if args.retentions else None
+    budget_figures = [] if budgets is None else budget.figures(args.out, budgets)
     if budgets is not None:
         write_json_atomic(args.out / "budget.json", budgets)
         write_page(args.out / "budget.md", budget.page(budgets))
         print(f"wrote {args.out / 'budget.json'} and {args.out / 'budget.md'}")
     if args.publish:
-        written = publish_frontiers(frontiers, runs, sorted((args.out / IMAGES).glob("frontier_*.png")))
+        written = []
+        if args.publish == "all":
+            written += publish_frontiers(frontiers, runs, sorted((args.out / IMAGES).glob("frontier_*.png")), ROOT)
         if budgets is not None:
-            written += publish(budget.PAGE, budget.page(budgets), {"budget.json": budgets})
+            written += publish(budget.PAGE, budget.page(budgets), {"budget.json": budgets}, budget_figures, ROOT)
         print("published " + ", ".join(str(path.relative_to(ROOT)) for path in written))

@@ -16,7 +16,13 @@ from sb3_rlhg.study.figures import plot_frontiers
 from sb3_rlhg.study.frontiers.plan import METHODS
 from sb3_rlhg.study.publish import IMAGES, machine
 from sb3_rlhg.study.runs import GAMES, Run, eval_partners
-from sb3_rlhg.study.stats import hierarchical_bootstrap, iqm_with_ci, matched_retention_ratio, probability_of_improvement
+from sb3_rlhg.study.stats import (
+    RETENTION,
+    hierarchical_bootstrap,
+    iqm_with_ci,
+    matched_retention_ratio,
+    probability_of_improvement,
+)
 
 CONTINUED = "ppo_continued"
 
@@ -118,11 +124,13 @@ def _plot(path: pathlib.Path, game: str, partner: str, points: dict, points_of: 
             continue
         frontiers[method] = np.array([[points[n]["task"], points[n]["human"]] for n in names])
         cis[method] = np.array([[points[n]["task_ci"], points[n]["human_ci"]] for n in names])
-    pi0 = points["pi_0"]
-    extra = {"pi_0": ((pi0["task"], pi0["human"]), (pi0["task_ci"], pi0["human_ci"]))}
+    # pi_0, and the budget runs beside the frontiers, with the task bound they aim at
+    single = ["pi_0", *(name for name, run in points_of.items() if run.task_retention is not None)]
+    extra = {n: ((points[n]["task"], points[n]["human"]), (points[n]["task_ci"], points[n]["human_ci"])) for n in single}
+    bounds = {f"{RETENTION:.0%} of PPO continued": RETENTION * points[CONTINUED]["task"]} if CONTINUED in points else None
     title = f"{game} with {partner}\neach point labelled by its alpha (0 = PPO continued)"
     path.parent.mkdir(parents=True, exist_ok=True)
-    plot_frontiers(frontiers, cis, str(path), title, extra, labels)
+    plot_frontiers(frontiers, cis, str(path), title, extra, labels, bounds if len(single) > 1 else None)
 
 
 #: results/summary.json's keys at alpha 2 (the first study's agents) -> the frontier point they are in the frontiers
