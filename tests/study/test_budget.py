@@ -120,7 +120,7 @@ def test_budget_summary_of_known_evaluations(tmp_path):
     assert tag["train_seconds"]["rlhg"] == {"sweep": 120, "budget": 60, "budget_over_sweep": 0.5}
     text = budget.page({"machine": frontiers["machine"], "games": {"Tag": tag}})
     assert "| rlhg | 0.95 | 2 | 0.950 [0.950, 0.950] | 1.375 [1.375, 1.375] | 0.950, 1.375 | 60 |" in text
-    assert "| hre | 1, 2 | 2 | 1.250 [1.250, 1.250] | 120 | 0.5 |" in text and "(../discussion/budget.md)" in text
+    assert "| hre | 1, 2 | 2 | 1.250 [1.250, 1.250] | 120 | 0.50 |" in text and "(../discussion/budget.md)" in text
 
     # a run not trained yet: no compute figure rather than a partial sum
     (planned[-1].folder(tmp_path) / runs.RUN_RECORD).unlink()

@@ -171,7 +171,8 @@ def page(summary: dict) -> str:
             alphas = ", ".join(f"{a:g}" for a in matched["alphas"])
             seconds = "-" if matched["train_seconds"] is None else matched["train_seconds"]
             ratio = _ci(matched["human_ratio"], matched["human_ratio_ci"])
-            lines.append(f"| {key} | {alphas} | {len(matched['seeds'])} | {ratio} | {seconds} | {share or '-'} |")
+            share_text = "-" if share is None else f"{share:.2f}"
+            lines.append(f"| {key} | {alphas} | {len(matched['seeds'])} | {ratio} | {seconds} | {share_text} |")
         continued = entry.get("points", {}).get(CONTINUED)
         if continued:
             lines += ["", "The sweep's points (means over seeds, 95 % CIs), and their ratios to PPO continued's:", ""]

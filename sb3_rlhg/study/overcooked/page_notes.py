@@ -137,8 +137,14 @@ Read in human_aware_rl (master: `ppo/ppo.py`'s defaults, `experiments/ppo_{bc,sp
     coordination_ring).
   - random3: self-play never delivered a soup in 3M samples, on any of the 5 runs (its curve and SP+SP are 0). In
     one game of seed 0 with itself it potted 6 onions and never picked up a dish: it stopped at the shaped
-    reward's first step. 2019 trained 8e6 game steps with a conv net on the lossless masks (items 2 and 4); neither
-    is measured here.
+    reward's first step. 2019 trained 8e6 game steps with a conv net on the lossless masks (items 2 and 4). The steps
+    are measured (2026-12-22): `settings_2019` for 2019's 8e6 game steps (16M samples, the shaping annealed over
+    2019's 2.5e6), seed 0 (`--methods ppo_sp --seeds 0 --layout random3 --steps 16000000 --train-variant
+    settings_2019 --train-out runs/overcooked_benchmark_sp_2019_steps`; 7,526 s on one shared core). Self-play
+    delivered its first soups at about 2.1M samples and plateaued from 4M on (8.2 soups a game, last quarter +1.9 %
+    on the one before). With itself it makes 167.0 (1.37x 2019's SP+SP); with H_proxy 24.2 / 24.8, mean 24.5, 0.78x
+    2019's 31.5: just outside 20 %, where the 3M runs made 0.05x and 0.17x. One seed, so no CI over training seeds.
+    On random3 the miss is mostly the steps; the conv net is not measured.
   - The recipe is kept. Taking `settings_2019` would be one decision for all five layouts, from 2019's code; never a
     choice per layout by the H_proxy score, which would tune on the partner that scores it.
 """
