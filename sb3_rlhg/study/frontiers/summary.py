@@ -127,10 +127,12 @@ def _plot(path: pathlib.Path, game: str, partner: str, points: dict, points_of: 
     # pi_0, and the budget runs beside the frontiers, with the task bound they aim at
     single = ["pi_0", *(name for name, run in points_of.items() if run.task_retention is not None)]
     extra = {n: ((points[n]["task"], points[n]["human"]), (points[n]["task_ci"], points[n]["human_ci"])) for n in single}
-    bounds = {f"{RETENTION:.0%} of PPO continued": RETENTION * points[CONTINUED]["task"]} if CONTINUED in points else None
+    bounds = None
+    if len(single) > 1 and CONTINUED in points:
+        bounds = {f"{RETENTION:.0%} of PPO continued": RETENTION * points[CONTINUED]["task"]}
     title = f"{game} with {partner}\neach point labelled by its alpha (0 = PPO continued)"
     path.parent.mkdir(parents=True, exist_ok=True)
-    plot_frontiers(frontiers, cis, str(path), title, extra, labels, bounds if len(single) > 1 else None)
+    plot_frontiers(frontiers, cis, str(path), title, extra, labels, bounds)
 
 
 #: results/summary.json's keys at alpha 2 (the first study's agents) -> the frontier point they are in the frontiers
