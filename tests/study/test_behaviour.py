@@ -42,3 +42,24 @@ def test_kaz_probe_counts_the_ais_kills_and_splits_them_by_side():
     # merging two env copies' probes: the kills add up
     merged = _merge(probes)
     assert merged["ai_kills_per_episode"] * 2 == probes[0].kills + probes[1].kills
+
+
+def test_overcooked_probe_counts_soups_per_whole_episode_the_team_s_beside_the_human_s():
+    env = gym.make("rlhg/Overcooked-cramped_room-v0", partner="h_proxy")
+    probe, returns, current = OvercookedProbe(), [], 0.0
+    env.reset(seed=3)
+    for _ in range(1000):  # 2 whole episodes of 400 steps, and part of a third that must not count
+        probe.before(env, OVERCOOKED_STAY)
+        _, reward, terminated, truncated, info = env.step(OVERCOOKED_STAY)
+        current += float(reward)
+        done = terminated or truncated
+        if done:
+            env.reset()
+            returns.append(current)
+            current = 0.0
+        probe.after(env, float(reward), info, done)
+    env.close()
+    stats = probe.summary()
+    assert len(returns) == 2 and sum(returns) > 0  # H_proxy delivers soups alone on cramped_room
+    assert stats["team_soups_per_episode"] == np.mean(returns)  # the task reward is the team's soups
+    assert stats["human_soups_per_episode"] == stats["team_soups_per_episode"]  # an AI that stays put delivers none

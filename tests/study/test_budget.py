@@ -184,6 +184,22 @@ def test_the_budget_page_shows_the_sweeps_points_and_its_figure(tmp_path):
     assert "| hre_alpha2 | 2 | 18.000 [18.000, 18.000] | 6.000 [6.000, 6.000] | 0.900 | 1.500 |" in text
     assert "![Tag: the frontiers and the budget runs](images/budget_Tag.png)" in text
     assert [path.name for path in budget.figures(tmp_path, {"games": {"Tag": tag}})] == ["budget_Tag.png"]
+    assert "How the agents play" not in text  # no behaviour files asked for
+
+
+def test_the_budget_page_shows_the_behaviour_of_the_budget_runs_beside_the_sweep(tmp_path):
+    planned = _known_study(tmp_path / "out")
+    frontiers = summary.frontier_summary(tmp_path / "out", planned, reps=50)
+    tag = budget.budget_summary(tmp_path / "out", planned, frontiers, reps=50)["games"]["Tag"]
+    command = "scripts/diagnose_behaviour.py --game Tag --runs runs/budget --retentions 0.95"
+    agents = {"pi_0": {"team_soups_per_episode": 8.0}, "hre_retention0.95": {"team_soups_per_episode": 7.5, "seeds": 5}}
+    record = {"game": "Tag", "partner": "novice", "steps_per_env": 400, "agents": agents, "command": command}
+    (tmp_path / "behaviour_budget_Tag.json").write_text(json.dumps(record))
+    (tmp_path / "behaviour_budget_KAZ.json").write_text(json.dumps({**record, "game": "KAZ"}))  # a game not summarised
+    text = budget.page({"machine": frontiers["machine"], "games": {"Tag": tag}}, tmp_path)
+    assert "## How the agents play: Tag with novice" in text and "How the agents play: KAZ" not in text
+    assert f"`{command}`, 400 steps in each of 4 envs" in text
+    assert "| hre_retention0.95 | 5 | 7.500 |" in text and "| pi_0 | 1 | 8.000 |" in text
 
 
 def test_publish_budget_writes_the_budget_alone(tmp_path, monkeypatch):

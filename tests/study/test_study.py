@@ -139,6 +139,16 @@ def test_headroom_on_kaz_reads_the_archer_rows():
     assert expert["task_mean"] > expert["human_mean"]
 
 
+def test_headroom_on_overcooked_leaves_the_kitchen_to_the_human():
+    from sb3_rlhg.study.diagnostics import headroom as diagnose_headroom
+
+    idle = diagnose_headroom.play("Overcooked-cramped_room", "idle", "H_proxy", episodes=4, seed=0)
+    # the team's soups are the human's alone, and the human's return adds its potted onions: 3 a soup at least
+    assert idle["task_mean"] > 0 and idle["human_mean"] >= 4 * idle["task_mean"]
+    with pytest.raises(ValueError, match="no scripted 'expert' player"):
+        diagnose_headroom.play("Overcooked-cramped_room", "expert", "H_proxy", episodes=1, seed=0)
+
+
 def test_episode_table_pools_seeds_and_relates_length_to_the_human(tmp_path):
     from sb3_rlhg.study.first import report as study_report
 

@@ -18,6 +18,8 @@ import argparse
 import copy
 import json
 import pathlib
+import shlex
+import sys
 
 import numpy as np
 import torch as th
@@ -27,7 +29,7 @@ import wrappers  # noqa: F401  (registers the ids)
 from sb3_rlhg.files import write_json_atomic
 from sb3_rlhg.monitor import HumanVecMonitor
 from sb3_rlhg.study import runs as study
-from sb3_rlhg.study.frontiers.plan import EVAL_SEED, frontier_runs
+from sb3_rlhg.study.frontiers.plan import EVAL_SEED, budget_runs, frontier_runs
 from sb3_rlhg.study.runs import pretrained_zip
 from sb3_rlhg.zoo import resolve_partners
 
@@ -75,7 +77,9 @@ class OvercookedProbe:
     def __init__(self) -> None:
         self.onions = np.zeros(2)  # human, AI
         self.soups = np.zeros(2)
-        self.steps = self.idle = self.adjacent = 0
+        self.episode_soups = np.zeros(2)  # of the finished episodes (the running one's is private: not merged)
+        self._episode_soups = np.zeros(2)
+        self.steps = self.idle = self.adjacent = self.episodes = 0
 
     def before(self, env, action: int) -> None:
         embedded = _embedded(env)
@@ -89,22 +93,32 @@ class OvercookedProbe:
     def after(self, env, reward: float, info: dict, done: bool) -> None:
         human_soups = float(info["human_reward"][0])
         if done:  # the env was reset: the soups are in the step's reward and info, the AI's onion of the step is lost
-            self.soups += [human_soups, max(reward - human_soups, 0.0)]
-            return
-        embedded = _embedded(env)
-        game = embedded.game.env
-        human = game.possible_agents.index(embedded.human_seat)
-        events = game.last_events
-        self.onions += [events["potting_onion"][human], events["potting_onion"][1 - human]]
-        self.soups += [events["soup_delivery"][human], events["soup_delivery"][1 - human]]
+            soups = np.array([human_soups, max(reward - human_soups, 0.0)])
+        else:
+            embedded = _embedded(env)
+            game = embedded.game.env
+            human = game.possible_agents.index(embedded.human_seat)
+            events = game.last_events
+            self.onions += [events["potting_onion"][human], events["potting_onion"][1 - human]]
+            soups = np.array([events["soup_delivery"][human], events["soup_delivery"][1 - human]], dtype=float)
+        self.soups += soups
+        self._episode_soups += soups
+        if done:  # per-episode counts only from whole episodes
+            self.episodes += 1
+            self.episode_soups += self._episode_soups
+            self._episode_soups = np.zeros(2)
 
     def summary(self) -> dict[str, float]:
         share = lambda pair: float(pair[0] / pair.sum()) if pair.sum() else float("nan")  # noqa: E731
+        per_episode = lambda count: float(count / self.episodes) if self.episodes else float("nan")  # noqa: E731
         return {
             "human_share_of_onions": share(self.onions),
             "human_share_of_soups": share(self.soups),
             "ai_idle_share": self.idle / self.steps,
             "adjacent_share": self.adjacent / self.steps,
+            # the team's soups beside the human's: whether the human's gain is the team's or taken from the AI
+            "team_soups_per_episode": per_episode(self.episode_soups.sum()),
+            "human_soups_per_episode": per_episode(self.episode_soups[0]),
         }
 
 
@@ -143,7 +157,11 @@ class KAZProbe:
         }
 
 
-PROBES = {"Tag": TagProbe, "Overcooked-cramped_room": OvercookedProbe, "KAZ": KAZProbe}
+PROBES = {
+    "Tag": TagProbe,
+    "KAZ": KAZProbe,
+    **{game: OvercookedProbe for game in study.GAMES if game.startswith("Overcooked-")},
+}
 
 
 def behaviour(game: str, algo: str, zip_path: pathlib.Path, steps: int, seed: int) -> dict[str, float]:
@@ -200,6 +218,7 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
     parser.add_argument("--names", nargs="+", default=None, help="frontier runs (default: all that exist)")
     parser.add_argument("--alphas", type=float, nargs="+", default=[0.5, 1, 2, 4, 8])
+    parser.add_argument("--retentions", type=float, nargs="*", default=[], help="and the budget runs of these targets")
     parser.add_argument("--steps", type=int, default=2500, help="steps per env copy (4 copies)")
     parser.add_argument("--json", type=pathlib.Path, default=None)
     args = parser.parse_args()
@@ -207,12 +226,16 @@ def main() -> None:
     game = args.game
     table: dict[str, dict] = {"pi_0": behaviour(game, "ppo", pretrained_zip(game), args.steps, 0)}
     print("pi_0", table["pi_0"], flush=True)
-    for run in frontier_runs(game, args.seeds[0], tuple(args.alphas)):
+
+    def runs_of(seed: int) -> list:
+        return frontier_runs(game, seed, tuple(args.alphas)) + budget_runs(game, seed, tuple(args.retentions))
+
+    for run in runs_of(args.seeds[0]):
         if args.names and run.name not in args.names:
             continue
         rows = []
         for seed in args.seeds:
-            (seed_run,) = [r for r in frontier_runs(game, seed, tuple(args.alphas)) if r.name == run.name]
+            (seed_run,) = [r for r in runs_of(seed) if r.name == run.name]
             folder = seed_run.folder(args.runs)
             if (folder / study.RUN_RECORD).exists():
                 rows.append(behaviour(game, run.algo, study.finished(folder)["model"], args.steps, seed))
@@ -222,5 +245,6 @@ def main() -> None:
             print(run.name, table[run.name], flush=True)
     if args.json is not None:
         record = {"game": game, "partner": study.GAMES[game]["headline"], "steps_per_env": args.steps, "agents": table}
+        record["command"] = shlex.join(["scripts/diagnose_behaviour.py", *sys.argv[1:]])
         write_json_atomic(args.json, {**record, **({"reach": REACH} if game == "Tag" else {})})
     print(json.dumps(table, indent=1))

@@ -1,11 +1,13 @@
 """
 How much can a teammate raise the human's return at all? Plays the study's human partner with fixed, scripted
-teammates in the AI seat (one that always idles, and the game's scripted novice and expert players) and prints
+teammates in the AI seat (one that always idles, and the game's scripted novice and expert players; Overcooked has
+no scripted players, so there only the idle one, which stays put and leaves the kitchen to the human) and prints
 their task and human returns, to set the study's learned agents against. If even an idle teammate, which leaves
 every target to the human, gives the human less than 1.3x what the pretrained agent leaves it, the 1.3x target
 can only be met by actively helping, not by stepping back. A diagnostic for the results pages (docs/results/):
 
     .venv/bin/python scripts/diagnose_headroom.py --game KAZ --episodes 50 --json results/headroom_KAZ.json
+    .venv/bin/python scripts/diagnose_headroom.py --game Overcooked-random0 --partner H_proxy --teammates idle
 """
 
 import argparse
@@ -19,12 +21,23 @@ import torch as th
 from stable_baselines3.common.vec_env import DummyVecEnv
 
 import wrappers  # noqa: F401  (registers the ids)
+from sb3_rlhg.demos.cloning import IDLE_ACTIONS
 from sb3_rlhg.evaluation import evaluate_human_gain
 from sb3_rlhg.files import atomic_open
 from sb3_rlhg.study import runs as study
 from sb3_rlhg.zoo import resolve_partners
 
 TEAMMATES = ("idle", "novice", "expert")
+
+
+class IdleTeammate:
+    """The AI seat's player that always takes the game's no-op (Overcooked: stay)."""
+
+    def __init__(self, idle_action: int) -> None:
+        self.idle_action = idle_action
+
+    def reset(self, seed: int | None = None) -> None:
+        pass
 
 
 class ResetTeammate(gym.Wrapper):
@@ -56,8 +69,12 @@ def play(game: str, teammate: str, partner: str, episodes: int, seed: int) -> di
     env_id, env_kwargs = study.GAMES[game]["env"], resolve_partners(study.GAMES[game]["eval"][partner])
     envs = [gym.make(env_id, **env_kwargs) for _ in range(4)]
     single = envs[0].unwrapped
-    level = "expert" if teammate == "idle" else teammate  # the idle teammate only needs the game's idle action
-    players = [env.unwrapped.embedded.game.scripted_partner(level, single.seat) for env in envs]
+    if teammate == "idle":
+        players: list[Any] = [IdleTeammate(IDLE_ACTIONS.get(single.embedded.game.name, 0)) for _ in envs]
+    elif game.startswith("Overcooked-"):
+        raise ValueError(f"{game} has no scripted {teammate!r} player: its headroom teammate is 'idle'")
+    else:
+        players = [env.unwrapped.embedded.game.scripted_partner(teammate, single.seat) for env in envs]
     # the AI seat's observation, shaped as the scripted players read it (KAZ: rows of 5)
     obs_shape = single.embedded.game.env.observation_space(single.seat).shape  # the embedding flattens it
     hooked = [ResetTeammate(env, player, seed + i) for i, (env, player) in enumerate(zip(envs, players, strict=True))]
@@ -78,7 +95,7 @@ def play(game: str, teammate: str, partner: str, episodes: int, seed: int) -> di
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--game", default="KAZ", choices=["KAZ", "Tag"])
+    parser.add_argument("--game", default="KAZ", choices=["KAZ", "Tag", *(g for g in study.GAMES if "Overcooked" in g)])
     parser.add_argument("--partner", default="novice", help="the human partner (an evaluation partner of the study)")
     parser.add_argument("--teammates", nargs="+", default=list(TEAMMATES), choices=TEAMMATES)
     parser.add_argument("--episodes", type=int, default=50)

@@ -26,6 +26,7 @@ import shutil
 
 import numpy as np
 
+from sb3_rlhg.study.frontiers.page import format_behaviour
 from sb3_rlhg.study.frontiers.plan import BUDGET_METHODS, RETENTIONS
 from sb3_rlhg.study.frontiers.summary import CONTINUED, SUMMARY_METHODS, _episodes, _on_frontier
 from sb3_rlhg.study.publish import IMAGES, describe_machine, discussion_link, machine
@@ -141,9 +142,10 @@ def _ci(value: float, ci: list[float]) -> str:
     return f"{value:.3f} [{ci[0]:.3f}, {ci[1]:.3f}]"
 
 
-def page(summary: dict) -> str:
+def page(summary: dict, behaviour_dir: pathlib.Path | None = None) -> str:
     """The page ``budget.md`` (``docs/results/``): per game the budget runs against pi_0 and PPO continued, the
-    fixed-alpha frontiers' matched ratios, and the compute of each."""
+    fixed-alpha frontiers' matched ratios, and the compute of each; then the behaviour tables of
+    ``<behaviour_dir>/behaviour_budget_<game>.json`` (``scripts/diagnose_behaviour.py --retentions``) that exist."""
     lines = ["# Human enhancement under a task budget", "", f"Machine: {describe_machine(summary['machine'])}.", ""]
     lines += [discussion_link(PAGE), ""]
     for game, entry in summary["games"].items():
@@ -183,4 +185,7 @@ def page(summary: dict) -> str:
                 ratios = f"{point['task'] / continued['task']:.3f} | {point['human'] / continued['human']:.3f}"
                 lines.append(f"| {name} | {len(point['seeds'])} | {task} | {human} | {ratios} |")
         lines.append("")
+    if behaviour_dir is not None:
+        found = [behaviour_dir / f"behaviour_budget_{game}.json" for game in summary["games"]]
+        lines.append(format_behaviour([json.loads(path.read_text()) for path in found if path.exists()]))
     return "\n".join(lines)

@@ -90,12 +90,13 @@ def main(argv: list[str] | None = None) -> None:
     budget_figures = [] if budgets is None else budget.figures(args.out, budgets)
     if budgets is not None:
         write_json_atomic(args.out / "budget.json", budgets)
-        write_page(args.out / "budget.md", budget.page(budgets))
+        write_page(args.out / "budget.md", budget.page(budgets, ROOT / "results"))
         print(f"wrote {args.out / 'budget.json'} and {args.out / 'budget.md'}")
     if args.publish:
         written = []
         if args.publish == "all":
             written += publish_frontiers(frontiers, runs, sorted((args.out / IMAGES).glob("frontier_*.png")), ROOT)
         if budgets is not None:
-            written += publish(budget.PAGE, budget.page(budgets), {"budget.json": budgets}, budget_figures, ROOT)
+            page_text = budget.page(budgets, ROOT / "results")
+            written += publish(budget.PAGE, page_text, {"budget.json": budgets}, budget_figures, ROOT)
         print("published " + ", ".join(str(path.relative_to(ROOT)) for path in written))
