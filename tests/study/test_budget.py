@@ -122,6 +122,23 @@ def test_budget_summary_of_known_evaluations(tmp_path):
     assert "| rlhg | 0.95 | 2 | 0.950 [0.950, 0.950] | 1.375 [1.375, 1.375] | 0.950, 1.375 | 60 |" in text
     assert "| hre | 1, 2 | 2 | 1.250 [1.250, 1.250] | 120 | 0.50 |" in text and "(../discussion/budget.md)" in text
 
+    assert tag["partners"] == {}  # no other partner evaluated
+    # the held-out sluggish novice, on the same runs: half the human's returns
+    for run in planned:
+        record = json.loads((run.folder(tmp_path) / "eval_novice.json").read_text())
+        record["human"] = [h / 2 for h in record["human"]]
+        (run.folder(tmp_path) / "eval_sluggish.json").write_text(json.dumps(record))
+    frontiers = summary.frontier_summary(tmp_path, planned, reps=100)
+    full = budget.budget_summary(tmp_path, planned, frontiers, reps=100)["games"]["Tag"]
+    sluggish = full["partners"]["sluggish"]
+    assert set(full["partners"]) == {"sluggish"} and sluggish["budget"]["rlhg"]["human_ratio"] == pytest.approx(5.5 / 4)
+    assert sluggish["matched"]["hre"]["human_ratio"] == pytest.approx(1.25) and "figure" not in sluggish
+    text = budget.page({"machine": frontiers["machine"], "games": {"Tag": full}})
+    assert "### Tag with sluggish (the same agents, a partner never trained with)" in text
+    assert text.count("| rlhg | 0.95 | 2 | 0.950 [0.950, 0.950] | 1.375 [1.375, 1.375] | 0.950, 1.375 | 60 |") == 2
+    for run in planned:
+        (run.folder(tmp_path) / "eval_sluggish.json").unlink()
+
     # a run not trained yet: no compute figure rather than a partial sum
     (planned[-1].folder(tmp_path) / runs.RUN_RECORD).unlink()
     tag = budget.budget_summary(tmp_path, planned, frontiers, reps=50)["games"]["Tag"]
@@ -196,7 +213,10 @@ def test_the_budget_page_shows_the_behaviour_of_the_budget_runs_beside_the_sweep
     record = {"game": "Tag", "partner": "novice", "steps_per_env": 400, "agents": agents, "command": command}
     (tmp_path / "behaviour_budget_Tag.json").write_text(json.dumps(record))
     (tmp_path / "behaviour_budget_KAZ.json").write_text(json.dumps({**record, "game": "KAZ"}))  # a game not summarised
+    idle = {"teammate": "idle", "partner": "novice", "episodes": 50, "task_mean": 3.0, "human_mean": 3.0}
+    (tmp_path / "headroom_Tag.json").write_text(json.dumps({"game": "Tag", "teammates": [idle]}))
     text = budget.page({"machine": frontiers["machine"], "games": {"Tag": tag}}, tmp_path)
+    assert "| idle | 50 | 3.00 | 3.00 | 0.750 |" in text  # PPO continued leaves the human 4
     assert "## How the agents play: Tag with novice" in text and "How the agents play: KAZ" not in text
     assert f"`{command}`, 400 steps in each of 4 envs" in text
     assert "| hre_retention0.95 | 5 | 7.500 |" in text and "| pi_0 | 1 | 8.000 |" in text

@@ -13,7 +13,9 @@ controller sets alpha to keep that share of pi_0's task return with the human. P
 - ``train_seconds.<method>``: ``{sweep, budget, budget_over_sweep}``;
 - ``points``: the mean task and human returns (95 % CIs) of PPO continued and of each fixed alpha of the budget
   methods, so that the page shows where the sweep crosses the bound; ``figure``: the frontier figure with the budget
-  runs beside it (``images/budget_<game>.png``).
+  runs beside it (``images/budget_<game>.png``);
+- ``partners.<partner>``: the same entries (without the figure) for every other evaluation partner of the game (the
+  held-out ones: Tag's sluggish and erratic novices, Overcooked's noisy H_proxy), from the same runs.
 
 ``<method>`` is ``hre`` or ``rlhg`` (the ``gain`` mode), as in ``results/summary.json``.
 """
@@ -30,7 +32,7 @@ from sb3_rlhg.study.frontiers.page import format_behaviour
 from sb3_rlhg.study.frontiers.plan import BUDGET_METHODS, RETENTIONS
 from sb3_rlhg.study.frontiers.summary import CONTINUED, SUMMARY_METHODS, _episodes, _on_frontier
 from sb3_rlhg.study.publish import IMAGES, describe_machine, discussion_link, machine
-from sb3_rlhg.study.runs import GAMES, RUN_RECORD, Run
+from sb3_rlhg.study.runs import GAMES, RUN_RECORD, Run, eval_partners
 from sb3_rlhg.study.stats import RETENTION, ratios_to_reference
 
 #: the page's name under docs/results/ and docs/discussion/
@@ -68,54 +70,65 @@ def _budget_entry(out, runs, partner, pi0, continued, reps) -> dict | None:
     return entry
 
 
+def _partner_entry(out: pathlib.Path, game_runs: list[Run], partner: str, frontiers: dict, reps: int) -> dict | None:
+    """One game's budget runs and sweep evaluated with ``partner`` (None if pi_0 was not evaluated with it)."""
+    pi0, _ = _evaluations(out, [run for run in game_runs if run.method == "pi_0"], partner)
+    if not pi0:
+        return None
+    continued, continued_seeds = _evaluations(out, [run for run in game_runs if run.method == CONTINUED], partner)
+    section = frontiers["games"].get(game_runs[0].game, {}).get(partner, {})
+    matched_of, points = section.get("matched_retention", {}), section.get("points", {})
+    entry: dict = {"budget": {}, "budget_targets": {}, "matched": {}, "train_seconds": {}}
+    sweep_names = [r.name for r in game_runs if r.method == CONTINUED or any(_on_frontier(r, m) for m in NAMES)]
+    entry["points"] = {
+        name: {key: points[name][key] for key in ("task", "task_ci", "human", "human_ci", "seeds")}
+        for name in dict.fromkeys(sweep_names)
+        if name in points
+    }
+    for method, key in NAMES.items():
+        targets = sorted({r.task_retention for r in game_runs if r.method == method and r.task_retention is not None})
+        rows = {}
+        for target in targets:
+            target_runs = [r for r in game_runs if r.method == method and r.task_retention == target]
+            row = _budget_entry(out, target_runs, partner, pi0, continued, reps)
+            if row is not None:
+                rows[f"{target:g}"] = row
+        headline = next((rows[f"{t:g}"] for t in RETENTIONS if f"{t:g}" in rows), next(iter(rows.values()), None))
+        if headline is not None:
+            entry["budget"][key], entry["budget_targets"][key] = headline, rows
+        sweep = [r for r in game_runs if r.method == CONTINUED or _on_frontier(r, method)]
+        if headline is None and len(sweep) < 2:  # the method was not run
+            continue
+        sweep_seconds = train_seconds(out, sweep) if len(sweep) > 1 else None
+        matched = matched_of.get(method, {})
+        if "ratio" in matched:
+            entry["matched"][key] = {
+                "human_ratio": matched["ratio"],
+                "human_ratio_ci": matched["ci"],
+                "retention": RETENTION,
+                "alphas": matched["alphas"],
+                "seeds": sorted(continued_seeds),
+                "train_seconds": sweep_seconds,
+            }
+        budget_seconds = None if headline is None else headline["train_seconds"]
+        share = budget_seconds / sweep_seconds if budget_seconds is not None and sweep_seconds else None
+        entry["train_seconds"][key] = {"sweep": sweep_seconds, "budget": budget_seconds, "budget_over_sweep": share}
+    return entry
+
+
 def budget_summary(out: pathlib.Path, runs: list[Run], frontiers: dict, reps: int = 2000) -> dict:
-    """``results/budget.json`` from the evaluation files of ``runs`` and their frontiers' summary (:mod:`.summary`)."""
+    """``results/budget.json`` from the evaluation files of ``runs`` and their frontiers' summary (:mod:`.summary`):
+    per game the headline partner's entry, and under ``partners`` the same for every other evaluation partner."""
     games: dict = {}
     for game in dict.fromkeys(run.game for run in runs if run.task_retention is not None):
-        partner = GAMES[game]["headline"]
+        headline = GAMES[game]["headline"]
         game_runs = [run for run in runs if run.game == game]
-        pi0, _ = _evaluations(out, [run for run in game_runs if run.method == "pi_0"], partner)
-        if not pi0:
+        entry = _partner_entry(out, game_runs, headline, frontiers, reps)
+        if entry is None:
             continue
-        continued, continued_seeds = _evaluations(out, [run for run in game_runs if run.method == CONTINUED], partner)
-        matched_of = frontiers["games"].get(game, {}).get(partner, {}).get("matched_retention", {})
-        entry: dict = {"headline_partner": partner, "budget": {}, "budget_targets": {}, "matched": {}, "train_seconds": {}}
-        points = frontiers["games"].get(game, {}).get(partner, {}).get("points", {})
-        sweep_names = [r.name for r in game_runs if r.method == CONTINUED or any(_on_frontier(r, m) for m in NAMES)]
-        entry["points"] = {
-            name: {key: points[name][key] for key in ("task", "task_ci", "human", "human_ci", "seeds")}
-            for name in dict.fromkeys(sweep_names)
-            if name in points
-        }
-        entry["figure"] = f"{IMAGES}/{figure_name(game)}"
-        for method, key in NAMES.items():
-            targets = sorted({r.task_retention for r in game_runs if r.method == method and r.task_retention is not None})
-            rows = {}
-            for target in targets:
-                target_runs = [r for r in game_runs if r.method == method and r.task_retention == target]
-                row = _budget_entry(out, target_runs, partner, pi0, continued, reps)
-                if row is not None:
-                    rows[f"{target:g}"] = row
-            headline = next((rows[f"{t:g}"] for t in RETENTIONS if f"{t:g}" in rows), next(iter(rows.values()), None))
-            if headline is not None:
-                entry["budget"][key], entry["budget_targets"][key] = headline, rows
-            sweep = [r for r in game_runs if r.method == CONTINUED or _on_frontier(r, method)]
-            if headline is None and len(sweep) < 2:  # the method was not run
-                continue
-            sweep_seconds = train_seconds(out, sweep) if len(sweep) > 1 else None
-            matched = matched_of.get(method, {})
-            if "ratio" in matched:
-                entry["matched"][key] = {
-                    "human_ratio": matched["ratio"],
-                    "human_ratio_ci": matched["ci"],
-                    "retention": RETENTION,
-                    "alphas": matched["alphas"],
-                    "seeds": sorted(continued_seeds),
-                    "train_seconds": sweep_seconds,
-                }
-            budget_seconds = None if headline is None else headline["train_seconds"]
-            share = budget_seconds / sweep_seconds if budget_seconds is not None and sweep_seconds else None
-            entry["train_seconds"][key] = {"sweep": sweep_seconds, "budget": budget_seconds, "budget_over_sweep": share}
+        others = {p: _partner_entry(out, game_runs, p, frontiers, reps) for p in eval_partners(game) if p != headline}
+        entry = {"headline_partner": headline, **entry, "figure": f"{IMAGES}/{figure_name(game)}"}
+        entry["partners"] = {partner: other for partner, other in others.items() if other is not None}
         games[game] = entry
     return {"machine": machine(), "games": games}
 
@@ -142,50 +155,71 @@ def _ci(value: float, ci: list[float]) -> str:
     return f"{value:.3f} [{ci[0]:.3f}, {ci[1]:.3f}]"
 
 
-def page(summary: dict, behaviour_dir: pathlib.Path | None = None) -> str:
+def _tables(entry: dict, points: bool = True) -> list[str]:
+    """One partner's tables: the budget runs, the fixed-alpha frontiers' matched ratios and (``points``) the sweep."""
+    lines = ["Budget runs: evaluated task retention and human ratio against pi_0, and against PPO continued:", ""]
+    lines += ["| method | target | seeds | task retention | human ratio | vs PPO continued: task, human | train s |"]
+    lines += ["|---|---|---|---|---|---|---|"]
+    for key, rows in entry["budget_targets"].items():
+        for target, row in rows.items():
+            vs = row.get("vs_ppo_continued")
+            versus = "-" if vs is None else f"{vs['task_retention']:.3f}, {vs['human_ratio']:.3f}"
+            task, human = _ci(row["task_retention"], row["task_retention_ci"]), _ci(row["human_ratio"], row["human_ratio_ci"])
+            seconds = row["train_seconds"] if row["train_seconds"] is not None else "-"
+            lines.append(f"| {key} | {target} | {len(row['seeds'])} | {task} | {human} | {versus} | {seconds} |")
+    lines += ["", f"Fixed-alpha frontiers: human ratio at {RETENTION:.0%} of PPO continued's task return:", ""]
+    lines += ["| method | alphas | seeds | human ratio [95 % CI] | sweep train s | budget / sweep compute |"]
+    lines += ["|---|---|---|---|---|---|"]
+    for key, matched in entry["matched"].items():
+        share = entry["train_seconds"][key]["budget_over_sweep"]
+        alphas = ", ".join(f"{a:g}" for a in matched["alphas"])
+        seconds = "-" if matched["train_seconds"] is None else matched["train_seconds"]
+        ratio = _ci(matched["human_ratio"], matched["human_ratio_ci"])
+        share_text = "-" if share is None else f"{share:.2f}"
+        lines.append(f"| {key} | {alphas} | {len(matched['seeds'])} | {ratio} | {seconds} | {share_text} |")
+    continued = entry.get("points", {}).get(CONTINUED)
+    if points and continued:
+        lines += ["", "The sweep's points (means over seeds, 95 % CIs), and their ratios to PPO continued's:", ""]
+        lines += ["| agent | seeds | task | human | task / PPO continued | human / PPO continued |"]
+        lines += ["|---|---|---|---|---|---|"]
+        for name, point in entry["points"].items():
+            task, human = _ci(point["task"], point["task_ci"]), _ci(point["human"], point["human_ci"])
+            ratios = f"{point['task'] / continued['task']:.3f} | {point['human'] / continued['human']:.3f}"
+            lines.append(f"| {name} | {len(point['seeds'])} | {task} | {human} | {ratios} |")
+    return [*lines, ""]
+
+
+def _headroom(record: dict, continued: dict | None) -> list[str]:
+    """The headroom table of ``scripts/diagnose_headroom.py``'s JSON: each fixed teammate's task and human returns,
+    and the human's against what PPO continued leaves it."""
+    lines = ["Headroom: the human partner with fixed teammates in the AI seat (`scripts/diagnose_headroom.py`):", ""]
+    lines += ["| teammate | episodes | task | human | human / PPO continued's |", "|---|---|---|---|---|"]
+    for row in record["teammates"]:
+        ratio = "-" if not continued else f"{row['human_mean'] / continued['human']:.3f}"
+        lines.append(f"| {row['teammate']} | {row['episodes']} | {row['task_mean']:.2f} | {row['human_mean']:.2f} | {ratio} |")
+    return [*lines, ""]
+
+
+def page(summary: dict, results_dir: pathlib.Path | None = None) -> str:
     """The page ``budget.md`` (``docs/results/``): per game the budget runs against pi_0 and PPO continued, the
-    fixed-alpha frontiers' matched ratios, and the compute of each; then the behaviour tables of
-    ``<behaviour_dir>/behaviour_budget_<game>.json`` (``scripts/diagnose_behaviour.py --retentions``) that exist."""
+    fixed-alpha frontiers' matched ratios, the compute of each and the headroom (``<results_dir>/headroom_<game>.json``
+    if there); then the behaviour tables of ``<results_dir>/behaviour_budget_<game>.json``
+    (``scripts/diagnose_behaviour.py --retentions``) that exist."""
     lines = ["# Human enhancement under a task budget", "", f"Machine: {describe_machine(summary['machine'])}.", ""]
     lines += [discussion_link(PAGE), ""]
     for game, entry in summary["games"].items():
         lines += [f"## {game} with {entry['headline_partner']}", ""]
         if entry.get("figure"):
             lines += [f"![{game}: the frontiers and the budget runs]({entry['figure']})", ""]
-        lines += ["Budget runs: evaluated task retention and human ratio against pi_0, and against PPO continued:", ""]
-        lines += ["| method | target | seeds | task retention | human ratio | vs PPO continued: task, human | train s |"]
-        lines += ["|---|---|---|---|---|---|---|"]
-        for key, rows in entry["budget_targets"].items():
-            for target, row in rows.items():
-                vs = row.get("vs_ppo_continued")
-                versus = "-" if vs is None else f"{vs['task_retention']:.3f}, {vs['human_ratio']:.3f}"
-                task, human = (
-                    _ci(row["task_retention"], row["task_retention_ci"]),
-                    _ci(row["human_ratio"], row["human_ratio_ci"]),
-                )
-                seconds = row["train_seconds"] if row["train_seconds"] is not None else "-"
-                lines.append(f"| {key} | {target} | {len(row['seeds'])} | {task} | {human} | {versus} | {seconds} |")
-        lines += ["", f"Fixed-alpha frontiers: human ratio at {RETENTION:.0%} of PPO continued's task return:", ""]
-        lines += ["| method | alphas | seeds | human ratio [95 % CI] | sweep train s | budget / sweep compute |"]
-        lines += ["|---|---|---|---|---|---|"]
-        for key, matched in entry["matched"].items():
-            share = entry["train_seconds"][key]["budget_over_sweep"]
-            alphas = ", ".join(f"{a:g}" for a in matched["alphas"])
-            seconds = "-" if matched["train_seconds"] is None else matched["train_seconds"]
-            ratio = _ci(matched["human_ratio"], matched["human_ratio_ci"])
-            share_text = "-" if share is None else f"{share:.2f}"
-            lines.append(f"| {key} | {alphas} | {len(matched['seeds'])} | {ratio} | {seconds} | {share_text} |")
+        lines += _tables(entry)
         continued = entry.get("points", {}).get(CONTINUED)
-        if continued:
-            lines += ["", "The sweep's points (means over seeds, 95 % CIs), and their ratios to PPO continued's:", ""]
-            lines += ["| agent | seeds | task | human | task / PPO continued | human / PPO continued |"]
-            lines += ["|---|---|---|---|---|---|"]
-            for name, point in entry["points"].items():
-                task, human = _ci(point["task"], point["task_ci"]), _ci(point["human"], point["human_ci"])
-                ratios = f"{point['task'] / continued['task']:.3f} | {point['human'] / continued['human']:.3f}"
-                lines.append(f"| {name} | {len(point['seeds'])} | {task} | {human} | {ratios} |")
-        lines.append("")
-    if behaviour_dir is not None:
-        found = [behaviour_dir / f"behaviour_budget_{game}.json" for game in summary["games"]]
+        headroom = None if results_dir is None else results_dir / f"headroom_{game}.json"
+        if headroom is not None and headroom.exists():
+            lines += _headroom(json.loads(headroom.read_text()), continued)
+        for partner, other in entry.get("partners", {}).items():
+            lines += [f"### {game} with {partner} (the same agents, a partner never trained with)", ""]
+            lines += _tables(other, points=False)
+    if results_dir is not None:
+        found = [results_dir / f"behaviour_budget_{game}.json" for game in summary["games"]]
         lines.append(format_behaviour([json.loads(path.read_text()) for path in found if path.exists()]))
     return "\n".join(lines)
