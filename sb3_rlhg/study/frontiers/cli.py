@@ -7,8 +7,8 @@ here one run after the other, as a list of jobs for any scheduler (``--list``) o
     .venv/bin/python scripts/study_frontiers.py --games KAZ --alphas 2 --methods hre rlhg_gain
     .venv/bin/python scripts/study_frontiers.py --games Tag --retentions 0.95 0.9   # and the budget runs beside
     .venv/bin/python scripts/study_frontiers.py --summarize-only --publish   # results/, docs/results/frontiers.md
-    .venv/bin/python scripts/study_frontiers.py --games Tag --alphas 2 8 32 128 --retentions 0.95 0.9 \
-        --out runs/budget_Tag --summarize-only --publish budget   # results/budget.json, docs/results/budget.md only
+    .venv/bin/python scripts/study_frontiers.py --games Tag Overcooked-cramped_room --alphas 0.5 1 2 4 8 32 128 \
+        --retentions 0.95 0.9 --out runs/budget --summarize-only --publish budget   # results/budget.json alone
 
 Writes ``<out>/frontiers.json`` and ``<out>/results.md`` (figures in ``<out>/images/``); ``--publish`` also writes
 ``results/frontiers.json``, ``results/summary.json`` (with the first study's games the frontiers did not run) and
@@ -19,7 +19,8 @@ With ``--retentions``, HRE and RLHG ``gain`` (those of ``--methods``) also train
 ``<out>/budget.json`` and ``<out>/budget.md``, and ``--publish`` ``results/budget.json`` and
 the page ``budget.md`` in ``docs/results/`` (:mod:`sb3_rlhg.study.frontiers.budget`); ``--publish budget`` writes
 those alone, so that a budget measurement with its own sweep leaves the published frontiers as they are.
-``--alphas`` with no value runs no fixed alpha.
+``--alphas`` with no value runs no fixed alpha. A summary reads the runs that were evaluated: each game's frontier
+goes through the alphas of ``--alphas`` that it ran, so one summary covers games swept over different alphas.
 """
 
 import argparse
