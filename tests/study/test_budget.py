@@ -118,6 +118,13 @@ def test_budget_summary_of_known_evaluations(tmp_path):
     assert matched["human_ratio"] == pytest.approx(1.25) and matched["alphas"] == [1.0, 2.0] and matched["seeds"] == [0, 1]
     assert matched["train_seconds"] == 6 * 20  # PPO continued and two alphas, two seeds
     assert tag["train_seconds"]["rlhg"] == {"sweep": 120, "budget": 60, "budget_over_sweep": 0.5}
+    # an alpha listed for another game's sweep and never run on this one is no part of this one's compute
+    wider = plan.plan(["Tag"], [0, 1], (1.0, 2.0, 32.0), ("hre", "rlhg_gain"), plan.RETENTIONS)
+    wider_frontiers = summary.frontier_summary(tmp_path, wider, reps=50)
+    assert (
+        budget.budget_summary(tmp_path, wider, wider_frontiers, reps=50)["games"]["Tag"]["train_seconds"]
+        == tag["train_seconds"]
+    )
     text = budget.page({"machine": frontiers["machine"], "games": {"Tag": tag}})
     assert "| rlhg | 0.95 | 2 | 0.950 [0.950, 0.950] | 1.375 [1.375, 1.375] | 0.950, 1.375 | 60 |" in text
     assert "| hre | 1, 2 | 2 | 1.250 [1.250, 1.250] | 120 | 0.50 |" in text and "(../discussion/budget.md)" in text

@@ -96,7 +96,8 @@ def _partner_entry(out: pathlib.Path, game_runs: list[Run], partner: str, fronti
         headline = next((rows[f"{t:g}"] for t in RETENTIONS if f"{t:g}" in rows), next(iter(rows.values()), None))
         if headline is not None:
             entry["budget"][key], entry["budget_targets"][key] = headline, rows
-        sweep = [r for r in game_runs if r.method == CONTINUED or _on_frontier(r, method)]
+        # the sweep's compute: the runs of the points it made (an alpha listed but not run at all is no part of it)
+        sweep = [r for r in game_runs if (r.method == CONTINUED or _on_frontier(r, method)) and r.name in points]
         if headline is None and len(sweep) < 2:  # the method was not run
             continue
         sweep_seconds = train_seconds(out, sweep) if len(sweep) > 1 else None
