@@ -20,7 +20,13 @@ task has room):
   rollout's episodes are a noisy measure;
 - the derivative term acts only against a *falling* smoothed retention (their ``max(0, dJ_C)`` on a rising cost): it
   lowers α before the budget is crossed, which damps the overshoot;
-- ``α = exp(clip(k_p ē + I - k_d max(0, -Δr̄), 0, log(1 + alpha_max))) - 1``.
+- ``α = exp(clip(k_p ē + I - k_d max(0, -Δr̄), 0, log(1 + alpha_max))) - 1``;
+- each rollout counts by how precisely it measures the retention: its integral step and its move of the moving
+  averages are weighted by ``w = tol² / (tol² + s²)``, with ``s = σ / sqrt(n)`` the standard error of the mean of its
+  ``n`` episodes, ``σ`` the episodes' spread pooled within every measurement so far (the reference's included), and
+  ``tol`` the ``measurement_tolerance``. A rollout of a few episodes of a noisy game then moves α a little, where one
+  full step per rollout makes α a random walk (``docs/discussion/budget.md`` measures one that ended at alpha_max);
+  a precise one (``s`` ≪ ``tol``) counts fully, as in Stooke et al.
 
 At ``task_retention = 1`` the slack is never positive on average (every α > 0 trades some task for the human), so the
 integral stays at 0 and α near 0: the agent stays π_0, which is PPO continued. The controller is written by hand here
@@ -61,6 +67,8 @@ class TaskBudget:
     :param ema: weight of the past in the exponential moving average of the measured retention, in [0, 1)
     :param alpha_init: α before the first measurement
     :param alpha_max: the largest α the controller may set
+    :param measurement_tolerance: the standard error of a rollout's mean retention at which the rollout's step counts
+        half; None: every rollout counts fully, however few its episodes
     """
 
     task_retention: float
@@ -71,6 +79,7 @@ class TaskBudget:
     ema: float = 0.5
     alpha_init: float = 0.0
     alpha_max: float = 1000.0
+    measurement_tolerance: float | None = 0.05
     # the controller's state, saved and resumed with the model; ``integral`` is on the scale log(1 + α)
     alpha: float = field(default=math.nan)
     integral: float = field(default=math.nan)
@@ -79,6 +88,10 @@ class TaskBudget:
     smoothed_slack: float = 0.0
     last_retention: float | None = None
     updates: int = 0
+    # the episodes' squared deviations of retention from their own measurement's mean, and their degrees of freedom
+    noise_sum_squares: float = 0.0
+    noise_dof: int = 0
+    last_weight: float | None = None
 
     def __post_init__(self) -> None:
         self.task_retention = _checked("task_retention", self.task_retention, 0.0, 1.0, low_open=True)
@@ -87,6 +100,10 @@ class TaskBudget:
         self.ema = _checked("ema", self.ema, 0.0, 0.999999)
         self.alpha_max = _checked("alpha_max", self.alpha_max, 0.0, math.inf, low_open=True)
         self.alpha_init = _checked("alpha_init", self.alpha_init, 0.0, self.alpha_max)
+        if self.measurement_tolerance is not None:
+            self.measurement_tolerance = _checked(
+                "measurement_tolerance", self.measurement_tolerance, 0.0, math.inf, low_open=True
+            )
         if self.reference is not None:
             self.set_reference(self.reference)
         if math.isnan(self.alpha):
@@ -96,8 +113,14 @@ class TaskBudget:
         if self.scale != "log1p":
             raise ValueError(f"TaskBudget scale must be 'log1p', got {self.scale!r}")
 
-    def set_reference(self, reference: float) -> None:
-        """Set π_0's task return with the human; it must be positive for a retention ratio to mean anything."""
+    def set_reference(self, reference: float, episode_returns: Iterable[float] = ()) -> None:
+        """
+        Set π_0's task return with the human; it must be positive for a retention ratio to mean anything.
+
+        :param reference: the mean task return
+        :param episode_returns: the episodes it is the mean of, if measured here: their spread is the controller's
+            first estimate of a measurement's noise
+        """
         value = float(reference)
         if not math.isfinite(value) or value <= 0.0:
             raise ValueError(
@@ -105,6 +128,22 @@ class TaskBudget:
                 "a budget is a share of it, so pass a fixed alpha instead, or a task_reference measured elsewhere"
             )
         self.reference = value
+        self._add_noise([float(r) / value for r in episode_returns])
+
+    def _add_noise(self, retentions: list[float]) -> None:
+        """Pool the episodes' spread around their own measurement's mean (not across measurements, where α moved)."""
+        if len(retentions) >= 2:
+            mean = sum(retentions) / len(retentions)
+            self.noise_sum_squares += sum((r - mean) ** 2 for r in retentions)
+            self.noise_dof += len(retentions) - 1
+
+    def measurement_weight(self, episodes: int) -> float:
+        """How much a measurement of ``episodes`` episodes counts, in (0, 1]: ``tol² / (tol² + σ² / n)``; 1 with no
+        tolerance or no estimate of the spread yet."""
+        if self.measurement_tolerance is None or self.noise_dof == 0:
+            return 1.0
+        variance_of_mean = self.noise_sum_squares / self.noise_dof / episodes
+        return self.measurement_tolerance**2 / (self.measurement_tolerance**2 + variance_of_mean)
 
     def update(self, task_returns: Iterable[float]) -> float:
         """
@@ -119,14 +158,17 @@ class TaskBudget:
             return self.alpha
         if self.reference is None:
             raise RuntimeError("TaskBudget.update before its reference task return was measured (set_reference)")
-        retention = sum(returns) / len(returns) / self.reference
-        self.last_retention = retention
+        retentions = [r / self.reference for r in returns]
+        self._add_noise(retentions)
+        weight = self.last_weight = self.measurement_weight(len(retentions))
+        retention = self.last_retention = sum(retentions) / len(retentions)
         previous = self.smoothed_retention
-        self.smoothed_retention = retention if previous is None else self.ema * previous + (1 - self.ema) * retention
+        step = (1 - self.ema) * weight  # of the moving averages toward this measurement
+        self.smoothed_retention = retention if previous is None else previous + step * (retention - previous)
         slack = retention - self.task_retention
-        self.smoothed_slack = self.ema * self.smoothed_slack + (1 - self.ema) * slack
+        self.smoothed_slack += step * (slack - self.smoothed_slack)
         top = math.log1p(self.alpha_max)
-        self.integral = min(max(self.integral + self.k_i * slack, 0.0), top)
+        self.integral = min(max(self.integral + self.k_i * weight * slack, 0.0), top)
         falling = 0.0 if previous is None else max(0.0, previous - self.smoothed_retention)
         raw = self.k_p * self.smoothed_slack + self.integral - self.k_d * falling
         self.alpha = min(math.expm1(min(max(raw, 0.0), top)), self.alpha_max)
@@ -139,9 +181,11 @@ class TaskBudget:
 
     @classmethod
     def from_state_dict(cls, state: dict[str, Any]) -> TaskBudget:
-        """The controller as saved; one saved by the earlier controller on α itself (no ``scale`` key) resumes with its
-        integral moved to log(1 + α), and its saved gains."""
+        """The controller as saved. One saved before rollouts were weighted by their precision (no
+        ``measurement_tolerance`` key) resumes without the weighting, as it ran; one saved by the controller on α itself
+        (no ``scale`` key) also has its integral moved to log(1 + α)."""
         state = dict(state)
+        state.setdefault("measurement_tolerance", None)
         if "scale" not in state:
             state["integral"] = math.log1p(max(float(state["integral"]), 0.0))
         return cls(**state)

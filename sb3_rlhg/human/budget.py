@@ -65,6 +65,8 @@ class TaskBudgetControl:
             logger.record("human/task_reference", self.task_budget.reference)
             if self.task_budget.smoothed_retention is not None:
                 logger.record("human/task_retention", self.task_budget.smoothed_retention)
+            if self.task_budget.last_weight is not None:
+                logger.record("human/task_measurement_weight", self.task_budget.last_weight)
         super()._compute_human_targets(dones)  # type: ignore[misc]
 
     def _set_task_reference(self, where: str) -> None:
@@ -77,7 +79,7 @@ class TaskBudgetControl:
                 "(or the env has no Monitor to report episode returns): run it longer, or pass task_reference; "
                 "the policy and alpha are unchanged"
             )
-        self.task_budget.set_reference(float(np.mean(returns)))
+        self.task_budget.set_reference(float(np.mean(returns)), returns)
 
     def _stage_one_before_learn(self, progress_bar: bool) -> None:
         """Stage I if pending (RLHG, which measures the reference on the way); then, with a budget still without a

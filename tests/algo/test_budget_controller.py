@@ -96,6 +96,73 @@ def test_the_same_gains_reach_a_bound_that_lies_at_a_large_alpha():
     assert alphas[30] > 10 * alphas[10] > 0.0, "with slack at a large α, α grows by factors, not by steps"
 
 
+def noisy_runs(sigma: float, tolerance: float | None, seeds: int = 30) -> tuple[np.ndarray, np.ndarray]:
+    """
+    Overcooked's measurement: 37 rollouts of 4 episodes (60,000 steps of 4 envs × 400), a per-episode spread
+    ``sigma`` of retention (pi_0 with the BC partner: 0.125 on cramped_room, 0.55 on random0), a reference measured
+    on 25 such episodes, the bound at α = 2.5. Returns each seed's true retention at the end, and its largest α.
+    """
+    ends, peaks = [], []
+    for seed in range(seeds):
+        agent = LaggedAgent(noise=sigma, seed=seed)
+        reference_episodes = 20.0 * (1 + sigma * agent.rng.standard_normal(25))
+        budget = TaskBudget(task_retention=0.95, measurement_tolerance=tolerance)
+        budget.set_reference(float(np.mean(reference_episodes)), reference_episodes)
+        alphas = [budget.update(agent.episodes(budget.alpha, 20.0)) for _ in range(37)]
+        ends.append(1.0 - agent.slope * (agent.lag * agent.effective_alpha + (1 - agent.lag) * budget.alpha))
+        peaks.append(max(alphas))
+    return np.array(ends), np.array(peaks)
+
+
+def test_a_very_noisy_measurement_no_longer_drives_alpha_on_a_random_walk():
+    """At random0's spread, one full step per rollout sends α anywhere (alpha_max in 8 of 10 real runs); weighted by
+    their precision, the rollouts move α little, and the budget is not overspent."""
+    ends, peaks = noisy_runs(sigma=0.55, tolerance=None)
+    assert np.mean(ends < 0.93) >= 0.2 and np.median(peaks) > 10.0, "the unweighted controller overspends"
+    ends, peaks = noisy_runs(sigma=0.55, tolerance=0.05)
+    assert np.all(ends >= 0.95) and np.max(peaks) < 5.0
+
+
+def test_a_moderately_noisy_measurement_still_finds_the_bound():
+    """At cramped_room's spread, the weighted controller reaches the band as often as the unweighted one, without its
+    overshoot."""
+    unweighted_ends, unweighted_peaks = noisy_runs(sigma=0.125, tolerance=None)
+    ends, peaks = noisy_runs(sigma=0.125, tolerance=0.05)
+    assert np.mean((ends >= 0.93) & (ends <= 0.97)) >= 0.6
+    assert np.mean((ends >= 0.93) & (ends <= 0.97)) >= np.mean((unweighted_ends >= 0.93) & (unweighted_ends <= 0.97))
+    assert np.min(ends) >= 0.93 and np.max(peaks) < np.max(unweighted_peaks)
+
+
+def test_a_measurement_counts_by_its_precision():
+    budget = TaskBudget(task_retention=0.95, reference=20.0)
+    assert budget.measurement_weight(4) == 1.0, "no estimate of the spread yet: a full step"
+    budget.set_reference(20.0, [18.0, 22.0, 20.0])  # retentions 0.9, 1.1, 1.0: a spread of 0.1
+    assert budget.noise_dof == 2
+    assert budget.measurement_weight(4) == pytest.approx(0.05**2 / (0.05**2 + 0.1**2 / 4))
+    assert budget.measurement_weight(100) > budget.measurement_weight(4) > budget.measurement_weight(1)
+    budget.update([19.0])  # one episode: no spread to pool
+    assert budget.noise_dof == 2 and budget.last_weight == pytest.approx(0.05**2 / (0.05**2 + 0.1**2))
+    exact = TaskBudget(task_retention=0.95, reference=20.0, measurement_tolerance=None)
+    exact.set_reference(20.0, [18.0, 22.0])
+    assert exact.measurement_weight(1) == 1.0
+
+
+@pytest.mark.parametrize("value", [0.0, -0.1, math.nan, "wide"])
+def test_a_bad_measurement_tolerance_is_a_clear_error(value):
+    with pytest.raises(ValueError, match="measurement_tolerance"):
+        TaskBudget(task_retention=0.95, measurement_tolerance=value)
+
+
+def test_a_controller_saved_before_the_weighting_resumes_without_it():
+    saved = TaskBudget(task_retention=0.95, reference=20.0).state_dict()
+    for key in ("measurement_tolerance", "noise_sum_squares", "noise_dof", "last_weight"):
+        del saved[key]
+    resumed = TaskBudget.from_state_dict(saved)
+    assert resumed.measurement_tolerance is None
+    resumed.update([18.0, 22.0])
+    assert resumed.last_weight == 1.0
+
+
 def test_a_controller_saved_on_alpha_itself_resumes_with_its_alpha_on_the_log_scale():
     saved = TaskBudget(task_retention=0.95, reference=20.0).state_dict()
     del saved["scale"]

@@ -38,6 +38,10 @@ def test_stage_one_measures_the_reference_on_pi0s_own_episodes(pi0):
     episodes = [info["r"] for info in model.ep_info_buffer]
     assert len(episodes) == 50
     assert model.task_budget.reference == pytest.approx(np.mean(episodes))
+    # the same episodes give the controller its first estimate of a measurement's noise
+    assert model.task_budget.noise_dof == 49
+    spread = np.var(np.array(episodes) / np.mean(episodes), ddof=1)
+    assert model.task_budget.noise_sum_squares / 49 == pytest.approx(spread)
     assert model.alpha == 0.0, "alpha starts at alpha_init (0) and moves only in Stage II"
 
 

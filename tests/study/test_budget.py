@@ -190,7 +190,8 @@ def test_a_tiny_budget_study_as_jobs(tmp_path, monkeypatch):
         _, params = runs.trained_with(run.folder(tmp_path))
         assert params["task_retention"] == 0.95 and "alpha" not in params
         progress = next(run.folder(tmp_path).rglob("progress.csv")).read_text().splitlines()
-        assert "human/alpha" in progress[0].split(",") and "human/task_reference" in progress[0].split(",")
+        logged = progress[0].split(",")
+        assert {"human/alpha", "human/task_reference", "human/task_measurement_weight"} <= set(logged), logged
     frontiers = summary.frontier_summary(tmp_path, planned, reps=50)
     tag = budget.budget_summary(tmp_path, planned, frontiers, reps=50)["games"]["Tag"]
     assert set(tag["budget"]) == {"hre", "rlhg"} and set(tag["matched"]) == {"hre"}
