@@ -71,7 +71,7 @@ class RLHG(HumanSide, PPO):
         episodes of Stage I (RLHG), or of a warm-up with the frozen policy (HRE, which has no Stage I)
     :param task_reference_timesteps: length of that warm-up
     :param budget_kwargs: the controller's gains and limits (``k_p``, ``k_i``, ``k_d``, ``ema``, ``alpha_init``,
-        ``alpha_max``; see :class:`sb3_rlhg.budget.TaskBudget`)
+        ``alpha_max``, ``measurement_tolerance``; see :class:`sb3_rlhg.budget.TaskBudget`)
     :param dual_clip: dual-clip constant ``c > 1`` (Ye et al. 2020): for negative advantages the
         surrogate is bounded below by ``c * A``; ``None`` disables it (PPO's objective)
     :param learning_rate: the learning rate of the actor-critic, it can be a function of the progress remaining

@@ -73,7 +73,7 @@ class RecurrentRLHG(HumanSide, RecurrentPPO):
         episodes of Stage I (RLHG), or of a warm-up with the frozen policy (HRE, which has no Stage I)
     :param task_reference_timesteps: length of that warm-up
     :param budget_kwargs: the controller's gains and limits (``k_p``, ``k_i``, ``k_d``, ``ema``, ``alpha_init``,
-        ``alpha_max``; see :class:`sb3_rlhg.budget.TaskBudget`)
+        ``alpha_max``, ``measurement_tolerance``; see :class:`sb3_rlhg.budget.TaskBudget`)
     :param kwargs: RecurrentPPO's hyperparameters (``learning_rate``, ``n_steps``, ``batch_size``, ...); its update is
         used unchanged, so the feed-forward RLHG's ``dual_clip`` is not available here
     """

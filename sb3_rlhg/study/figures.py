@@ -65,7 +65,8 @@ def save_task_human_figure(fig, axis, title: str, path: str | pathlib.Path) -> N
     axis.set_xlabel("task return")
     axis.set_ylabel("human return")
     axis.set_title(title)
-    axis.legend()
+    if axis.get_legend_handles_labels()[0]:  # a figure of single points alone has no legend
+        axis.legend()
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)

@@ -3,6 +3,7 @@ task_retention instead of alpha, listed as jobs, summarised against pi_0 and bes
 matched ratios (``results/budget.json``); and a tiny study (Tag, seed 0, a few hundred steps) run as jobs."""
 
 import dataclasses
+import datetime
 import json
 import pathlib
 import shlex
@@ -240,3 +241,52 @@ def test_publish_budget_writes_the_budget_alone(tmp_path, monkeypatch):
     assert written == ["docs/results/budget.md", "docs/results/images/budget_Tag.png", "results/budget.json"]
     with pytest.raises(SystemExit):  # no budget runs to publish
         cli.main([*args, "--out", str(out), "--summarize-only", "--publish", "budget"])
+
+
+def test_publishing_some_games_keeps_the_published_entries_of_the_others(tmp_path, monkeypatch, capsys):
+    out, root = tmp_path / "out", tmp_path / "root"
+    _known_study(out)
+    monkeypatch.setattr(cli, "ROOT", root)
+    (root / "results").mkdir(parents=True)
+    machine = {"platform": "Linux", "python": "3.11.7", "cpu": "AMD EPYC", "cores": 2, "torch_threads": 1}
+    machine.update(machine_cores=2, load_average=[1.0, 1.0, 1.0])
+    earlier = {"headline_partner": "H_proxy", "budget": {}, "budget_targets": {}, "matched": {}, "train_seconds": {}}
+    stale_tag = {**earlier, "headline_partner": "stale"}
+    published = {"machine": machine, "games": {"Overcooked-random3": earlier, "Tag": stale_tag}}
+    (root / "results" / "budget.json").write_text(json.dumps(published))
+    args = ["--games", "Tag", "--seeds", "0", "1", "--alphas", "1", "2", "--methods", "hre", "rlhg_gain"]
+    cli.main([*args, "--retentions", "0.95", "--out", str(out), "--summarize-only", "--publish", "budget"])
+    assert "kept the published entries of Overcooked-random3" in capsys.readouterr().out
+    written = json.loads((root / "results" / "budget.json").read_text())
+    assert list(written["games"]) == ["Overcooked-random3", "Tag"], "the published order"
+    assert written["games"]["Overcooked-random3"] == {"machine": machine, **earlier}
+    tag = written["games"]["Tag"]
+    assert tag["headline_partner"] == "novice" and "machine" not in tag, "a game summarized again is replaced"
+    assert tag["summarized"] == datetime.date.today().isoformat()
+    text = (root / "docs" / "results" / "budget.md").read_text()
+    assert "## Overcooked-random3 with H_proxy\n\nKept from an earlier publication; machine: " in text
+    assert f"## Tag with novice\n\nSummarized on {tag['summarized']}." in text
+
+
+def test_budget_runs_summarized_without_their_sweep_keep_the_published_sweep(tmp_path, monkeypatch):
+    out, root = tmp_path / "out", tmp_path / "root"
+    _known_study(out)
+    monkeypatch.setattr(cli, "ROOT", root)
+    args = ["--games", "Tag", "--seeds", "0", "1", "--methods", "hre", "rlhg_gain", "--retentions", "0.95", "0.9"]
+    publish = ["--out", str(out), "--summarize-only", "--publish", "budget"]
+    cli.main([*args, "--alphas", "1", "2", *publish])
+    first = json.loads((root / "results" / "budget.json").read_text())["games"]["Tag"]
+    figure = root / "docs" / "results" / "images" / "budget_Tag.png"
+    figure.unlink()
+    cli.main([*args, "--alphas", *publish])  # the budget runs, pi_0 and PPO continued alone
+    assert figure.exists(), "drawn from the published sweep"
+    again = json.loads((root / "results" / "budget.json").read_text())["games"]["Tag"]
+    assert again["matched"] == first["matched"] and again["points"] == first["points"]
+    assert again["train_seconds"]["rlhg"] == {"sweep": 120, "budget": 60, "budget_over_sweep": 0.5}
+    assert again["sweep_published"]["summarized"] == first["summarized"]
+    assert again["budget"] == first["budget"], "the budget runs are the summary's own"
+    text = (root / "docs" / "results" / "budget.md").read_text()
+    assert f"is the one published earlier, summarized on {first['summarized']}; machine: " in text
+    # summarized with its sweep, a game's entry is its own again
+    cli.main([*args, "--alphas", "1", "2", *publish])
+    assert "sweep_published" not in json.loads((root / "results" / "budget.json").read_text())["games"]["Tag"]

@@ -17,17 +17,23 @@ controller sets alpha to keep that share of pi_0's task return with the human. P
 - ``partners.<partner>``: the same entries (without the figure) for every other evaluation partner of the game (the
   held-out ones: Tag's sluggish and erratic novices, Overcooked's noisy H_proxy), from the same runs.
 
-``<method>`` is ``hre`` or ``rlhg`` (the ``gain`` mode), as in ``results/summary.json``.
+``<method>`` is ``hre`` or ``rlhg`` (the ``gain`` mode), as in ``results/summary.json``. Each game's entry says the
+day it was ``summarized``. Publishing some games keeps the published entries of the others
+(:func:`keep_published`), each with the ``machine`` it was measured on, so that a game is measured again on its own;
+a game whose budget runs are summarized again without their fixed-alpha sweep keeps its published sweep (the points
+the summary lacks, the matched ratios and the sweep's compute), marked ``sweep_published`` with that machine.
 """
 
 from __future__ import annotations
 
+import datetime
 import json
 import pathlib
 import shutil
 
 import numpy as np
 
+from sb3_rlhg.study.figures import plot_frontiers
 from sb3_rlhg.study.frontiers.page import format_behaviour
 from sb3_rlhg.study.frontiers.plan import BUDGET_METHODS, RETENTIONS
 from sb3_rlhg.study.frontiers.summary import CONTINUED, SUMMARY_METHODS, _episodes, _on_frontier
@@ -128,10 +134,58 @@ def budget_summary(out: pathlib.Path, runs: list[Run], frontiers: dict, reps: in
         if entry is None:
             continue
         others = {p: _partner_entry(out, game_runs, p, frontiers, reps) for p in eval_partners(game) if p != headline}
-        entry = {"headline_partner": headline, **entry, "figure": f"{IMAGES}/{figure_name(game)}"}
+        entry = {"headline_partner": headline, "summarized": datetime.date.today().isoformat(), **entry}
+        entry["figure"] = f"{IMAGES}/{figure_name(game)}"
         entry["partners"] = {partner: other for partner, other in others.items() if other is not None}
         games[game] = entry
     return {"machine": machine(), "games": games}
+
+
+def keep_published(summary: dict, published_path: pathlib.Path) -> list[str]:
+    """
+    Add to ``summary`` the games of the published ``results/budget.json`` that it has no entry for, as published, each
+    with its own ``machine`` (the published file's); the published games come first, in their order.
+
+    :return: the games kept
+    """
+    if not published_path.exists():
+        return []
+    published = json.loads(published_path.read_text())
+    kept = [game for game in published["games"] if game not in summary["games"]]
+    for game, entry in summary["games"].items():
+        earlier = published["games"].get(game)
+        if earlier is not None and _sweep_from(entry, earlier, published["machine"]):
+            for partner, other in entry["partners"].items():
+                if partner in earlier.get("partners", {}):
+                    _sweep_from(other, earlier["partners"][partner], published["machine"])
+    games = {}
+    for game, entry in published["games"].items():
+        games[game] = summary["games"][game] if game in summary["games"] else {"machine": published["machine"], **entry}
+    summary["games"] = {**games, **summary["games"]}
+    return kept
+
+
+def _sweep_from(entry: dict, earlier: dict, earlier_machine: dict) -> bool:
+    """
+    Fill the fixed-alpha sweep of ``entry`` (budget runs summarized without their sweep) from ``earlier``, its
+    published entry: the points ``entry`` lacks (its own PPO continued stays), the matched ratios and the sweep's
+    compute, with the budget's share of it. The sweep's runs start from the same committed pi_0 with the same YAML
+    and seeds, so a sweep need not be trained again to measure a changed budget controller.
+
+    :return: whether ``entry`` took the published sweep
+    """
+    if entry["matched"] or not earlier.get("matched"):
+        return False
+    entry["points"] = {**earlier.get("points", {}), **entry["points"]}
+    entry["matched"] = earlier["matched"]
+    for key, seconds in entry["train_seconds"].items():
+        sweep = earlier.get("train_seconds", {}).get(key, {}).get("sweep")
+        share = seconds["budget"] / sweep if seconds["budget"] is not None and sweep else None
+        seconds.update(sweep=sweep, budget_over_sweep=share)
+    # a sweep the earlier entry had itself kept from a publication before it is that one's
+    earlier_sweep = {"summarized": earlier.get("summarized"), "machine": earlier.get("machine", earlier_machine)}
+    entry["sweep_published"] = earlier.get("sweep_published", earlier_sweep)
+    return True
 
 
 def figure_name(game: str) -> str:
@@ -139,17 +193,42 @@ def figure_name(game: str) -> str:
     return f"budget_{game}.png"
 
 
-def figures(out: pathlib.Path, summary: dict) -> list[pathlib.Path]:
+def figures(out: pathlib.Path, summary: dict, frontiers: dict | None = None) -> list[pathlib.Path]:
     """The budget page's figures, copied from the frontiers' own (``<out>/images/frontier_<game>_<partner>.png``,
-    which draw the budget runs and the bound) under the budget's names; the games without one are skipped."""
-    copied = []
+    which draw the budget runs and the bound) under the budget's names; a game that took its published sweep
+    (``sweep_published``) is drawn from that sweep's points and ``frontiers``' points of pi_0 and the budget runs; the
+    games without either are skipped."""
+    drawn = []
     for game, entry in summary["games"].items():
         source = out / IMAGES / f"frontier_{game}_{entry['headline_partner']}.png"
-        if source.exists():
-            target = out / IMAGES / figure_name(game)
+        target = out / IMAGES / figure_name(game)
+        if "sweep_published" in entry and frontiers is not None:
+            _plot_published_sweep(target, game, entry, frontiers["games"][game][entry["headline_partner"]]["points"])
+        elif source.exists():
             shutil.copy(source, target)
-            copied.append(target)
-    return copied
+        else:
+            continue
+        drawn.append(target)
+    return drawn
+
+
+def _plot_published_sweep(path: pathlib.Path, game: str, entry: dict, points: dict) -> None:
+    """The frontier figure of ``entry``'s published sweep points, with pi_0 and the budget runs of ``points``."""
+    lines, cis, labels = {}, {}, {}
+    for method in NAMES:
+        names = [CONTINUED, *(name for name in entry["points"] if name.startswith(f"{method}_alpha"))]
+        if len(names) > 1:
+            rows = [entry["points"][name] for name in names]
+            lines[method] = np.array([[row["task"], row["human"]] for row in rows])
+            cis[method] = np.array([[row["task_ci"], row["human_ci"]] for row in rows])
+            labels[method] = ["0", *(name.removeprefix(f"{method}_alpha") for name in names[1:])]
+    single = [name for name in points if name == "pi_0" or "_retention" in name]
+    extra = {n: ((points[n]["task"], points[n]["human"]), (points[n]["task_ci"], points[n]["human_ci"])) for n in single}
+    bounds = {f"{RETENTION:.0%} of PPO continued": RETENTION * entry["points"][CONTINUED]["task"]}
+    title = f"{game} with {entry['headline_partner']}: the published sweep, the budget runs of {entry['summarized']}"
+    title += "\neach point labelled by its alpha (0 = PPO continued)"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    plot_frontiers(lines, cis, str(path), title, extra, labels, bounds)
 
 
 def _ci(value: float, ci: list[float]) -> str:
@@ -210,6 +289,19 @@ def page(summary: dict, results_dir: pathlib.Path | None = None) -> str:
     lines += [discussion_link(PAGE), ""]
     for game, entry in summary["games"].items():
         lines += [f"## {game} with {entry['headline_partner']}", ""]
+        if "machine" in entry:
+            when = f", summarized on {entry['summarized']}" if "summarized" in entry else ""
+            lines += [f"Kept from an earlier publication{when}; machine: {describe_machine(entry['machine'])}.", ""]
+        elif "summarized" in entry:
+            lines += [f"Summarized on {entry['summarized']}.", ""]
+        if "sweep_published" in entry:
+            sweep = entry["sweep_published"]
+            when = f", summarized on {sweep['summarized']}" if sweep.get("summarized") else ""
+            lines += [
+                f"The fixed-alpha sweep (its points but PPO continued, its matched ratios and compute) is the one "
+                f"published earlier{when}; machine: {describe_machine(sweep['machine'])}.",
+                "",
+            ]
         if entry.get("figure"):
             lines += [f"![{game}: the frontiers and the budget runs]({entry['figure']})", ""]
         lines += _tables(entry)

@@ -98,6 +98,10 @@ def main(argv: list[str] | None = None) -> None:
         if args.publish == "all":
             written += publish_frontiers(frontiers, runs, sorted((args.out / IMAGES).glob("frontier_*.png")), ROOT)
         if budgets is not None:
+            kept = budget.keep_published(budgets, ROOT / "results" / "budget.json")
+            if kept:
+                print(f"kept the published entries of {', '.join(kept)} (no runs of them in this summary)")
+            budget_figures = budget.figures(args.out, budgets, frontiers)  # with the published sweeps it took
             page_text = budget.page(budgets, ROOT / "results")
             written += publish(budget.PAGE, page_text, {"budget.json": budgets}, budget_figures, ROOT)
         print("published " + ", ".join(str(path.relative_to(ROOT)) for path in written))
