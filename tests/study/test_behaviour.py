@@ -1,10 +1,15 @@
 """The behaviour probes of the study count what they say, on episodes whose answer is known."""
 
+import json
+import sys
+
 import gymnasium as gym
 import numpy as np
+import pytest
 
 import wrappers  # noqa: F401  (registers the ids)
 from sb3_rlhg.study.diagnostics.behaviour import OVERCOOKED_STAY, KAZProbe, OvercookedProbe, _merge
+from sb3_rlhg.study.frontiers.page import format_behaviour
 from wrappers.partners import KAZArcherPartner
 
 
@@ -63,3 +68,27 @@ def test_overcooked_probe_counts_soups_per_whole_episode_the_team_s_beside_the_h
     assert len(returns) == 2 and sum(returns) > 0  # H_proxy delivers soups alone on cramped_room
     assert stats["team_soups_per_episode"] == np.mean(returns)  # the task reward is the team's soups
     assert stats["human_soups_per_episode"] == stats["team_soups_per_episode"]  # an AI that stays put delivers none
+
+
+def test_merge_keeps_the_agents_not_measured_again(tmp_path, monkeypatch):
+    from sb3_rlhg.study.diagnostics import behaviour
+
+    path = tmp_path / "behaviour.json"
+    earlier = {"game": "Overcooked-cramped_room", "partner": "H_proxy", "steps_per_env": 40, "command": "earlier"}
+    earlier["agents"] = {"pi_0": {"ai_idle_share": -1.0}, "hre_alpha1": {"ai_idle_share": 0.5, "seeds": 5}}
+    path.write_text(json.dumps(earlier))
+    argv = ["diagnose_behaviour.py", "--game", "Overcooked-cramped_room", "--runs", str(tmp_path / "none")]
+    argv += ["--names", "hre_retention0.95", "--retentions", "0.95", "--steps", "40", "--json", str(path), "--merge"]
+    monkeypatch.setattr(sys, "argv", argv)
+    behaviour.main()
+    merged = json.loads(path.read_text())
+    assert list(merged["agents"]) == ["pi_0", "hre_alpha1"], "the earlier order; no budget run to measure"
+    assert merged["agents"]["hre_alpha1"] == earlier["agents"]["hre_alpha1"]
+    assert 0.0 <= merged["agents"]["pi_0"]["ai_idle_share"] <= 1.0, "pi_0 measured again"
+    assert merged["command"][0] == "earlier" and "--merge" in merged["command"][1]
+    assert "`earlier`, then `scripts/diagnose_behaviour.py" in format_behaviour(
+        [{**merged, "agents": {"pi_0": merged["agents"]["pi_0"]}}]
+    )
+    monkeypatch.setattr(sys, "argv", [*argv[:-5], "--steps", "80", "--json", str(path), "--merge"])
+    with pytest.raises(SystemExit, match="at 40 steps per env"):
+        behaviour.main()

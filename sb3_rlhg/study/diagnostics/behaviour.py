@@ -12,6 +12,9 @@ game".) Per game, from the state around every step of episodes with the headline
 A diagnostic for the results pages (docs/results/):
 
     .venv/bin/python scripts/diagnose_behaviour.py --game Tag --json results/behaviour_Tag.json
+
+``--merge`` keeps the agents of an existing ``--json`` file that this run does not measure (e.g. budget runs trained
+again beside a published sweep, with ``--names``), and records both commands.
 """
 
 import argparse
@@ -221,7 +224,10 @@ def main() -> None:
     parser.add_argument("--retentions", type=float, nargs="*", default=[], help="and the budget runs of these targets")
     parser.add_argument("--steps", type=int, default=2500, help="steps per env copy (4 copies)")
     parser.add_argument("--json", type=pathlib.Path, default=None)
+    parser.add_argument("--merge", action="store_true", help="keep the agents of --json's file not measured again")
     args = parser.parse_args()
+    if args.merge and (args.json is None or not args.json.exists()):
+        parser.error("--merge needs an existing --json file to merge into")
     th.set_num_threads(1)
     game = args.game
     table: dict[str, dict] = {"pi_0": behaviour(game, "ppo", pretrained_zip(game), args.steps, 0)}
@@ -244,7 +250,15 @@ def main() -> None:
             table[run.name]["seeds"] = len(rows)
             print(run.name, table[run.name], flush=True)
     if args.json is not None:
+        command = shlex.join(["scripts/diagnose_behaviour.py", *sys.argv[1:]])
+        if args.merge:
+            earlier = json.loads(args.json.read_text())
+            if earlier["steps_per_env"] != args.steps or earlier["game"] != game:
+                raise SystemExit(f"{args.json} measured {earlier['game']} at {earlier['steps_per_env']} steps per env")
+            table = {**earlier["agents"], **table}  # the earlier order, the rows measured again replaced
+            earlier_commands = earlier["command"] if isinstance(earlier["command"], list) else [earlier["command"]]
+            command = [*earlier_commands, command]
         record = {"game": game, "partner": study.GAMES[game]["headline"], "steps_per_env": args.steps, "agents": table}
-        record["command"] = shlex.join(["scripts/diagnose_behaviour.py", *sys.argv[1:]])
+        record["command"] = command
         write_json_atomic(args.json, {**record, **({"reach": REACH} if game == "Tag" else {})})
     print(json.dumps(table, indent=1))

@@ -57,7 +57,8 @@ def format_behaviour(records: list[dict]) -> str:
         keys = [key for key in next(iter(agents.values())) if key != "seeds"]
         lines += [f"## How the agents play: {record['game']} with {record.get('partner', 'the novice')}", ""]
         command = record.get("command", f"scripts/diagnose_behaviour.py --game {record['game']}")
-        lines += [f"`{command}`, {record['steps_per_env']} steps in each of 4 envs", ""]
+        commands = "`, then `".join(command) if isinstance(command, list) else command  # --merge: both
+        lines += [f"`{commands}`, {record['steps_per_env']} steps in each of 4 envs", ""]
         lines += ["| agent | seeds | " + " | ".join(keys) + " |", "|---|---|" + "---|" * len(keys)]
         for name, row in agents.items():
             values = " | ".join(f"{row[key]:.3f}" for key in keys)
