@@ -330,10 +330,12 @@ def evaluate_zip(
     deterministic: bool,
     eval_seed: int,
     path: pathlib.Path,
+    partner_kwargs: dict | None = None,
 ) -> dict:
     """Evaluate the ``algo`` (``ppo``, ``hre``, ``rlhg`` or their ``_lstm`` versions) agent in ``zip_path`` and write
     the per-episode returns to ``path`` (atomically); if ``path`` exists, read it instead. The agent samples its
-    actions from a torch RNG seeded with ``eval_seed``, so a rerun gives the same episodes."""
+    actions from a torch RNG seeded with ``eval_seed``, so a rerun gives the same episodes. ``partner_kwargs``: the
+    env kwargs of a partner that is not one of :func:`eval_partners` (e.g. the training partner), named ``partner``."""
     if path.exists():
         return json.loads(path.read_text())
     import gymnasium as gym
@@ -350,7 +352,7 @@ def evaluate_zip(
     algorithms = {"ppo": PPO, "hre": HRE, "rlhg": RLHG, "ppo_lstm": RecurrentPPO, "hre_lstm": RecurrentHRE}
     model = {**algorithms, "rlhg_lstm": RecurrentRLHG}[algo].load(zip_path, device="cpu")
     env_id = GAMES[game]["env"]
-    env_kwargs = resolve_partners(eval_partners(game)[partner])
+    env_kwargs = resolve_partners(partner_kwargs if partner_kwargs is not None else eval_partners(game)[partner])
     probe = gym.make(env_id, **env_kwargs)
     gate = model.observation_space.shape[0] == probe.observation_space.shape[0] + 1  # trained with the task gate
     probe.close()

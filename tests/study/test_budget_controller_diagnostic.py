@@ -56,3 +56,23 @@ def test_the_diagnostic_reads_alpha_and_the_pooled_spread(tmp_path, capsys):
     assert json.loads((tmp_path / "c.json").read_text())["games"][GAME]["hre_retention0.95"]["seeds"][1]["seed"] == 1
     with pytest.raises(SystemExit, match="no finished budget runs"):
         budget_controller.main(["--runs", str(tmp_path / "empty"), "--games", GAME])
+
+
+def test_with_the_training_partner_each_budget_run_is_set_against_pi_0_with_it(tmp_path, monkeypatch):
+    runs = [run for seed in (0, 1) for run in plan.budget_runs(GAME, seed, (0.95,), ("hre",))]
+    for run in runs:
+        _finished_budget_run(tmp_path, run, [[20.0, 21.0], [19.0, 18.0]])
+    calls = []
+
+    def played(zip_path, algo, game, partner, episodes, deterministic, eval_seed, path, partner_kwargs=None):
+        calls.append((algo, partner, partner_kwargs, path.name, eval_seed, deterministic))
+        task, human = (20.0, 4.0) if algo == "ppo" else (19.0, 5.0)  # pi_0, then the budget runs
+        return {"task": [task] * episodes, "human": [human] * episodes}
+
+    monkeypatch.setattr(budget_controller, "evaluate_zip", played)
+    result = budget_controller.with_partner(tmp_path, runs, "bc", 3, reps=50)["games"][GAME]
+    assert result["partner"] == "bc" and result["episodes"] == 3
+    row = result["agents"]["hre_retention0.95"]
+    assert row["seeds"] == 2 and row["task_retention"] == pytest.approx(0.95) and row["human_ratio"] == pytest.approx(1.25)
+    assert len(calls) == 3 and all(call[1:5] == ("bc", {"partner": "bc"}, "eval_train_bc.json", 90_000) for call in calls)
+    assert all(call[5] is False for call in calls), "Overcooked's agents sample, as the study evaluates them"

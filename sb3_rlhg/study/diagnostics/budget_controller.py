@@ -7,6 +7,12 @@ zip. A diagnostic for docs/discussion/budget.md:
 
     .venv/bin/python scripts/diagnose_budget.py --runs runs/budget --games Overcooked-cramped_room Overcooked-random0 \
         --json results/budget_controller.json
+
+The controller measures the retention with the training partner, the study scores it with the evaluation partner.
+``--with-partner bc --episodes 50`` also evaluates pi_0, PPO continued and the budget runs with that partner (the
+env's ``partner``, the study's evaluation seeds and mode, written beside the study's as ``eval_train_<partner>.json``)
+and gives each budget run's retention and human ratio against pi_0's with it, so that a budget met with the training
+partner and missed with the evaluation partner shows as such.
 """
 
 from __future__ import annotations
@@ -23,7 +29,12 @@ from stable_baselines3.common.save_util import load_from_zip_file
 
 from sb3_rlhg.files import atomic_open
 from sb3_rlhg.study.frontiers import plan
-from sb3_rlhg.study.runs import ROOT, Run, finished
+from sb3_rlhg.study.frontiers.summary import CONTINUED, _episodes
+from sb3_rlhg.study.runs import ROOT, Run, evaluate_zip, evaluates_by_argmax, finished
+from sb3_rlhg.study.stats import ratios_to_reference
+
+#: the study's evaluation seed (``sb3_rlhg.study.frontiers.plan``'s jobs)
+EVAL_SEED = 90_000
 
 #: the model data key the controller is saved under (``sb3_rlhg.human.budget``)
 SAVED_BUDGET = "_saved_task_budget"
@@ -72,6 +83,32 @@ def summarize(out: pathlib.Path, runs: list[Run]) -> dict[str, Any]:
     return {"games": games}
 
 
+def _played_with(game: str, zip_path: pathlib.Path, algo: str, folder: pathlib.Path, partner: str, episodes: int):
+    """The (task, human) episodes of one agent with ``partner`` on the study's evaluation episodes."""
+    path = folder / f"eval_train_{partner}.json"
+    mode = evaluates_by_argmax(game)
+    record = evaluate_zip(zip_path, algo, game, partner, episodes, mode, EVAL_SEED, path, partner_kwargs={"partner": partner})
+    return _episodes(record)
+
+
+def with_partner(out: pathlib.Path, runs: list[Run], partner: str, episodes: int, reps: int = 2000) -> dict[str, Any]:
+    """Per game, every budget run's task retention and human ratio against pi_0's with ``partner`` (the env's
+    ``partner`` value), and PPO continued's, each over the seeds that finished; pi_0 is ``runs``' committed start."""
+    games: dict[str, Any] = {}
+    for game in dict.fromkeys(run.game for run in runs):
+        game_runs = [run for run in runs if run.game == game and (run.folder(out) / "run.json").exists()]
+        if not game_runs:
+            continue
+        pi0 = [_played_with(game, pathlib.Path(game_runs[0].start), "ppo", out / game / "pi_0", partner, episodes)]
+        rows: dict[str, list[np.ndarray]] = {}
+        for run in game_runs:
+            model = finished(run.folder(out))["model"]
+            rows.setdefault(run.name, []).append(_played_with(game, model, run.algo, run.folder(out), partner, episodes))
+        agents = {name: {"seeds": len(eps), **ratios_to_reference(eps, pi0, reps)} for name, eps in rows.items()}
+        games[game] = {"partner": partner, "episodes": episodes, "agents": agents}
+    return {"games": games}
+
+
 def table(summary: dict[str, Any]) -> str:
     """The summary as a markdown table, one row per game and budget run."""
     lines = ["| game | run | seeds | final alpha (median, range) | peak alpha (max) | at alpha_max | weight | spread |"]
@@ -98,6 +135,8 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--methods", nargs="+", choices=plan.BUDGET_METHODS, default=list(plan.BUDGET_METHODS))
     parser.add_argument("--retentions", type=float, nargs="+", default=list(plan.RETENTIONS))
     parser.add_argument("--json", type=pathlib.Path, default=None, help="also write the summary here")
+    parser.add_argument("--with-partner", default=None, help="also evaluate with this partner (e.g. bc, the training one)")
+    parser.add_argument("--episodes", type=int, default=50, help="episodes per agent with --with-partner")
     args = parser.parse_args(argv)
     runs = [
         run
@@ -109,6 +148,14 @@ def main(argv: list[str] | None = None) -> None:
     if not summary["games"]:
         raise SystemExit(f"no finished budget runs of {', '.join(args.games)} in {args.runs}")
     print(table(summary))
+    if args.with_partner is not None:
+        continued = [run for game in args.games for seed in args.seeds for run in plan.frontier_runs(game, seed, ())]
+        continued = [run for run in continued if run.method == CONTINUED]
+        summary["with_partner"] = with_partner(args.runs, [*continued, *runs], args.with_partner, args.episodes)
+        for game, entry in summary["with_partner"]["games"].items():
+            for name, ratios in entry["agents"].items():
+                task, human = ratios["task_retention"], ratios["human_ratio"]
+                print(f"{game} with {args.with_partner}: {name} task retention {task:.3f}, human ratio {human:.3f}")
     if args.json is not None:
         with atomic_open(args.json, "w") as file:
             json.dump(summary, file, indent=2)
