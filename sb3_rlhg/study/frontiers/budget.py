@@ -225,7 +225,7 @@ def _plot_published_sweep(path: pathlib.Path, game: str, entry: dict, points: di
     single = [name for name in points if name == "pi_0" or "_retention" in name]
     extra = {n: ((points[n]["task"], points[n]["human"]), (points[n]["task_ci"], points[n]["human_ci"])) for n in single}
     bounds = {f"{RETENTION:.0%} of PPO continued": RETENTION * entry["points"][CONTINUED]["task"]}
-    title = f"{game} with {entry['headline_partner']}: the published sweep, the budget runs of {entry['summarized']}"
+    title = f"{game} with {entry['headline_partner']}\nthe sweep as published, the budget runs of {entry['summarized']}"
     title += "\neach point labelled by its alpha (0 = PPO continued)"
     path.parent.mkdir(parents=True, exist_ok=True)
     plot_frontiers(lines, cis, str(path), title, extra, labels, bounds)
