@@ -33,10 +33,9 @@ import shutil
 
 import numpy as np
 
-from sb3_rlhg.study.figures import plot_frontiers
 from sb3_rlhg.study.frontiers.page import format_behaviour
 from sb3_rlhg.study.frontiers.plan import BUDGET_METHODS, RETENTIONS
-from sb3_rlhg.study.frontiers.summary import CONTINUED, SUMMARY_METHODS, _episodes, _on_frontier
+from sb3_rlhg.study.frontiers.summary import CONTINUED, SUMMARY_METHODS, _episodes, _on_frontier, plot_points
 from sb3_rlhg.study.publish import IMAGES, describe_machine, discussion_link, machine
 from sb3_rlhg.study.runs import GAMES, RUN_RECORD, Run, eval_partners
 from sb3_rlhg.study.stats import RETENTION, ratios_to_reference
@@ -214,21 +213,11 @@ def figures(out: pathlib.Path, summary: dict, frontiers: dict | None = None) -> 
 
 def _plot_published_sweep(path: pathlib.Path, game: str, entry: dict, points: dict) -> None:
     """The frontier figure of ``entry``'s published sweep points, with pi_0 and the budget runs of ``points``."""
-    lines, cis, labels = {}, {}, {}
-    for method in NAMES:
-        names = [CONTINUED, *(name for name in entry["points"] if name.startswith(f"{method}_alpha"))]
-        if len(names) > 1:
-            rows = [entry["points"][name] for name in names]
-            lines[method] = np.array([[row["task"], row["human"]] for row in rows])
-            cis[method] = np.array([[row["task_ci"], row["human_ci"]] for row in rows])
-            labels[method] = ["0", *(name.removeprefix(f"{method}_alpha") for name in names[1:])]
+    lines = {m: [CONTINUED, *(n for n in entry["points"] if n.startswith(f"{m}_alpha"))] for m in NAMES}
+    labels = {m: ["0", *(n.removeprefix(f"{m}_alpha") for n in names[1:])] for m, names in lines.items()}
     single = [name for name in points if name == "pi_0" or "_retention" in name]
-    extra = {n: ((points[n]["task"], points[n]["human"]), (points[n]["task_ci"], points[n]["human_ci"])) for n in single}
-    bounds = {f"{RETENTION:.0%} of PPO continued": RETENTION * entry["points"][CONTINUED]["task"]}
     title = f"{game} with {entry['headline_partner']}\nthe sweep as published, the budget runs of {entry['summarized']}"
-    title += "\neach point labelled by its alpha (0 = PPO continued)"
-    path.parent.mkdir(parents=True, exist_ok=True)
-    plot_frontiers(lines, cis, str(path), title, extra, labels, bounds)
+    plot_points(path, title, {**points, **entry["points"]}, lines, labels, single)
 
 
 def _ci(value: float, ci: list[float]) -> str:

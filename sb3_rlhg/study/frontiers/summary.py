@@ -116,21 +116,31 @@ def partner_summary(out: pathlib.Path, runs: list[Run], partner: str, reps: int)
 
 
 def _plot(path: pathlib.Path, game: str, partner: str, points: dict, points_of: dict, lines: dict) -> None:
-    frontiers, cis, labels = {}, {}, {}
-    for method, line in lines.items():
-        names = [name for name in (CONTINUED, *line) if name in points]
-        labels[method] = [f"{_alpha(points_of[name]):g}" for name in names]
-        if len(names) < 2:  # the method was not run: PPO continued alone is no frontier
+    names = {method: [name for name in (CONTINUED, *line) if name in points] for method, line in lines.items()}
+    labels = {method: [f"{_alpha(points_of[name]):g}" for name in line] for method, line in names.items()}
+    # pi_0, and the budget runs beside the frontiers
+    single = ["pi_0", *(name for name, run in points_of.items() if run.task_retention is not None)]
+    plot_points(path, f"{game} with {partner}", points, names, labels, single)
+
+
+def plot_points(path: pathlib.Path, title: str, points: dict, lines: dict, labels: dict, single: list[str]) -> None:
+    """
+    A frontier figure from summarized points (``{name: {task, task_ci, human, human_ci}}``): a line per method through
+    ``lines[method]`` (PPO continued first; a method with PPO continued alone is no frontier), each point labelled
+    by ``labels[method]``, the ``single`` points beside them, and with budget runs among those the task bound they
+    aim at.
+    """
+    frontiers, cis = {}, {}
+    for method, names in lines.items():
+        if len(names) < 2:
             continue
         frontiers[method] = np.array([[points[n]["task"], points[n]["human"]] for n in names])
         cis[method] = np.array([[points[n]["task_ci"], points[n]["human_ci"]] for n in names])
-    # pi_0, and the budget runs beside the frontiers, with the task bound they aim at
-    single = ["pi_0", *(name for name, run in points_of.items() if run.task_retention is not None)]
     extra = {n: ((points[n]["task"], points[n]["human"]), (points[n]["task_ci"], points[n]["human_ci"])) for n in single}
     bounds = None
     if len(single) > 1 and CONTINUED in points:
         bounds = {f"{RETENTION:.0%} of PPO continued": RETENTION * points[CONTINUED]["task"]}
-    title = f"{game} with {partner}\neach point labelled by its alpha (0 = PPO continued)"
+    title = f"{title}\neach point labelled by its alpha (0 = PPO continued)"
     path.parent.mkdir(parents=True, exist_ok=True)
     plot_frontiers(frontiers, cis, str(path), title, extra, labels, bounds)
 
