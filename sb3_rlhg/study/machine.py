@@ -17,9 +17,13 @@ def _cpu_model() -> str:
     return platform.processor() or platform.machine()
 
 
-def machine() -> dict:
+def machine(torch_threads: int | None = None) -> dict:
     """The machine at this moment: platform, Python, CPU model, the cores this process may use (and the machine's),
-    torch's intra-op threads and the 1/5/15-minute load averages."""
+    torch's intra-op threads and the 1/5/15-minute load averages.
+
+    :param torch_threads: the threads the measured work ran with, when a child process did it (a training run's
+        ``--num-threads``); by default this process's own
+    """
     import torch as th
 
     usable = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
@@ -29,7 +33,7 @@ def machine() -> dict:
         "cpu": _cpu_model(),
         "cores": usable,
         "machine_cores": os.cpu_count(),
-        "torch_threads": th.get_num_threads(),
+        "torch_threads": th.get_num_threads() if torch_threads is None else int(torch_threads),
         "load_average": [round(load, 2) for load in os.getloadavg()],
     }
 

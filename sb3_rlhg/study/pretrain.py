@@ -22,7 +22,7 @@ import numpy as np
 
 from sb3_rlhg.files import atomic_open, write_json_atomic
 from sb3_rlhg.study.publish import IMAGES, RESULTS_PAGES
-from sb3_rlhg.study.runs import GAMES, PRETRAINED_DIR, ROOT, STUDY_CONFIGS, pretrained_zip, zoo_zip
+from sb3_rlhg.study.runs import GAMES, PRETRAINED_DIR, ROOT, STUDY_CONFIGS, TRAIN_TORCH_THREADS, pretrained_zip, zoo_zip
 
 
 def plateau(timesteps: np.ndarray, returns: np.ndarray, tolerance: float = 0.03) -> dict:
@@ -71,7 +71,7 @@ def _zoo_cmd(
 ) -> list:
     conf = str(STUDY_CONFIGS / f"{algo}.yml")
     cmd = [sys.executable, "-m", "sb3_rlhg.train", "--algo", algo, "--env", env_id, "-conf", conf]
-    cmd += ["-n", str(steps), "-f", str(folder), "--seed", str(seed), "--num-threads", "1"]
+    cmd += ["-n", str(steps), "-f", str(folder), "--seed", str(seed), "--num-threads", str(TRAIN_TORCH_THREADS)]
     return cmd + ["--eval-freq", str(eval_freq), "--eval-episodes", str(eval_episodes), "--n-eval-envs", "4"]
 
 

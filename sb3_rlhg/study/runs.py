@@ -81,6 +81,8 @@ STUDY_CONFIGS = ROOT / "zoo_configs" / "study"
 PRETRAINED_DIR = ROOT / "zoo_configs" / "pretrained"
 #: the file that marks a finished run folder and records what it holds
 RUN_RECORD = "run.json"
+#: torch threads of every training run (``--num-threads``): the study runs two at a time on two cores
+TRAIN_TORCH_THREADS = 1
 
 
 def config(game: str, algo: str) -> dict:
@@ -203,7 +205,8 @@ def command(run: Run, out: pathlib.Path, scale: float) -> list[str]:
     steps = run.steps or budgets(run.game)["pretrain" if run.start is None else "extra"]
     conf = STUDY_CONFIGS / f"{run.algo}.yml"
     cmd = [sys.executable, "-m", "sb3_rlhg.train", "--algo", run.algo, "--env", GAMES[run.game]["env"], "-conf", str(conf)]
-    cmd += ["-n", str(max(int(steps * scale), 1)), "-f", str(run.folder(out)), "--seed", str(run.seed), "--num-threads", "1"]
+    cmd += ["-n", str(max(int(steps * scale), 1)), "-f", str(run.folder(out)), "--seed", str(run.seed)]
+    cmd += ["--num-threads", str(TRAIN_TORCH_THREADS)]
     cmd += ["--eval-freq", "-1", "--progress"] if sys.stdout.isatty() else ["--eval-freq", "-1"]
     params = {**run.params, **({} if run.alpha is None else {"alpha": run.alpha})}
     if run.task_retention is not None:  # the zoo drops the YAML's alpha: the budget's controller sets it
@@ -260,7 +263,7 @@ def train(run: Run, out: pathlib.Path, scale: float) -> None:
     start = time.time()
     run_logged(cmd, folder)
     config_path, model = zoo_outputs(folder)
-    record.update(command=cmd, seconds=round(time.time() - start), machine=machine())
+    record.update(command=cmd, seconds=round(time.time() - start), machine=machine(torch_threads=TRAIN_TORCH_THREADS))
     record.update(model=str(model.relative_to(folder)), config=str(config_path.relative_to(folder)))
     write_json_atomic(folder / RUN_RECORD, record)
 

@@ -106,6 +106,8 @@ def test_a_job_records_the_zoo_config_and_model_and_evaluates_that_model(tmp_pat
     record = runs.finished(folder)
     assert record["run"] == run and record["model"] == folder / "hre" / "rlhg-Tag-v0_2" / "rlhg-Tag-v0.zip"
     assert yaml.safe_load(record["config"].read_text())["alpha"] == 3.0 and record["machine"]["cores"] >= 1
+    # the training's threads (the zoo command's), not those of the process that started it
+    assert record["machine"]["torch_threads"] == runs.TRAIN_TORCH_THREADS == 1
     assert runs.trained_with(folder) == ({"partner": "novice"}, {"alpha": 3.0})
     assert evaluated == [(record["model"], "novice", 7, 123)]
 
