@@ -96,19 +96,23 @@ def test_the_same_gains_reach_a_bound_that_lies_at_a_large_alpha():
     assert alphas[30] > 10 * alphas[10] > 0.0, "with slack at a large α, α grows by factors, not by steps"
 
 
-def noisy_runs(sigma: float, tolerance: float | None, seeds: int = 30) -> tuple[np.ndarray, np.ndarray]:
+def noisy_runs(
+    sigma: float, tolerance: float | None, seeds: int = 30, slope: float = 0.02, episodes: int = 4, rollouts: int = 37
+) -> tuple[np.ndarray, np.ndarray]:
     """
-    Overcooked's measurement: 37 rollouts of 4 episodes (60,000 steps of 4 envs × 400), a per-episode spread
-    ``sigma`` of retention (pi_0 with the BC partner: 0.125 on cramped_room, 0.55 on random0), a reference measured
-    on 25 such episodes, the bound at α = 2.5. Returns each seed's true retention at the end, and its largest α.
+    Overcooked's measurement by default: 37 rollouts of 4 episodes (60,000 steps of 4 envs × 400), a per-episode
+    spread ``sigma`` of retention (pi_0 with the BC partner: 0.125 on cramped_room, 0.55 on random0), a reference
+    measured on 25 such episodes, the bound at α = 2.5 (``slope`` 0.02). Tag's: ``sigma`` 0.22, 17 episodes, 30
+    rollouts, the bound at α = 32 (``slope`` 0.05 / 32). Returns each seed's true retention at the end, and its
+    largest α.
     """
     ends, peaks = [], []
     for seed in range(seeds):
-        agent = LaggedAgent(noise=sigma, seed=seed)
+        agent = LaggedAgent(slope=slope, noise=sigma, seed=seed)
         reference_episodes = 20.0 * (1 + sigma * agent.rng.standard_normal(25))
         budget = TaskBudget(task_retention=0.95, measurement_tolerance=tolerance)
         budget.set_reference(float(np.mean(reference_episodes)), reference_episodes)
-        alphas = [budget.update(agent.episodes(budget.alpha, 20.0)) for _ in range(37)]
+        alphas = [budget.update(agent.episodes(budget.alpha, 20.0, n=episodes)) for _ in range(rollouts)]
         ends.append(1.0 - agent.slope * (agent.lag * agent.effective_alpha + (1 - agent.lag) * budget.alpha))
         peaks.append(max(alphas))
     return np.array(ends), np.array(peaks)
