@@ -290,3 +290,25 @@ def test_budget_runs_summarized_without_their_sweep_keep_the_published_sweep(tmp
     # summarized with its sweep, a game's entry is its own again
     cli.main([*args, "--alphas", "1", "2", *publish])
     assert "sweep_published" not in json.loads((root / "results" / "budget.json").read_text())["games"]["Tag"]
+
+
+def test_publishing_one_game_keeps_another_that_took_a_published_sweep(tmp_path, monkeypatch):
+    """A kept entry with ``sweep_published`` has no points in this summary: its published figure is left as it is."""
+    out, root = tmp_path / "out", tmp_path / "root"
+    _known_study(out)
+    monkeypatch.setattr(cli, "ROOT", root)
+    args = ["--games", "Tag", "--seeds", "0", "1", "--methods", "hre", "rlhg_gain", "--retentions", "0.95"]
+    publish = ["--out", str(out), "--summarize-only", "--publish", "budget"]
+    cli.main([*args, "--alphas", "1", "2", *publish])
+    path = root / "results" / "budget.json"
+    published = json.loads(path.read_text())
+    other = {**published["games"]["Tag"], "sweep_published": {"summarized": "2026-12-22", "machine": published["machine"]}}
+    published["games"] = {"Overcooked-random3": other, **published["games"]}
+    path.write_text(json.dumps(published))
+    kept_figure = root / "docs" / "results" / "images" / "budget_Overcooked-random3.png"
+    kept_figure.write_bytes(b"the published figure")
+    cli.main([*args, "--alphas", *publish])
+    written = json.loads(path.read_text())["games"]
+    assert list(written) == ["Overcooked-random3", "Tag"] and written["Overcooked-random3"]["sweep_published"]
+    assert kept_figure.read_bytes() == b"the published figure"
+    assert (root / "docs" / "results" / "images" / "budget_Tag.png").exists()
