@@ -196,15 +196,15 @@ def figures(out: pathlib.Path, summary: dict, frontiers: dict | None = None) -> 
     """The budget page's figures, copied from the frontiers' own (``<out>/images/frontier_<game>_<partner>.png``,
     which draw the budget runs and the bound) under the budget's names; a game that took its published sweep
     (``sweep_published``) is drawn from that sweep's points and ``frontiers``' points of pi_0 and the budget runs; the
-    games without either, and those kept as published (not in ``frontiers``: their figure is published already), are
-    skipped."""
+    games without either, and those kept as published (:func:`keep_published`: their figure is published with them),
+    are skipped."""
     drawn = []
     for game, entry in summary["games"].items():
+        if "machine" in entry:  # kept as published, not summarized here
+            continue
         source = out / IMAGES / f"frontier_{game}_{entry['headline_partner']}.png"
         target = out / IMAGES / figure_name(game)
         if "sweep_published" in entry and frontiers is not None:
-            if game not in frontiers["games"]:
-                continue
             _plot_published_sweep(target, game, entry, frontiers["games"][game][entry["headline_partner"]]["points"])
         elif source.exists():
             shutil.copy(source, target)
