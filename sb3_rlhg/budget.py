@@ -28,6 +28,11 @@ task has room):
   full step per rollout makes α a random walk (``docs/discussion/budget.md`` measures one that ended at alpha_max);
   a precise one (``s`` ≪ ``tol``) counts fully, as in Stooke et al.
 
+After training, :meth:`TaskBudget.verdict` says whether the budget is spent: the smoothed retention's sampling variance
+is carried beside it (``smoothed_variance``: the moving average's weights, squared, on each measurement's ``σ² / n``),
+and a retention more than two standard errors above the target, with α still free to rise, is ``"unspent"``. ``learn``
+prints it with ``verbose >= 1``, and ``human/task_retention_se`` logs the standard error.
+
 At ``task_retention = 1`` the slack is never positive on average (every α > 0 trades some task for the human), so the
 integral stays at 0 and α near 0: the agent stays π_0, which is PPO continued. The controller is written by hand here
 because the libraries that have one (OmniSafe's ``PIDLagrangian``) bring their own training stack and a cost, not a
@@ -92,6 +97,8 @@ class TaskBudget:
     noise_sum_squares: float = 0.0
     noise_dof: int = 0
     last_weight: float | None = None
+    # the sampling variance of ``smoothed_retention`` (a weighted mean of independent measurements); None: unknown
+    smoothed_variance: float | None = None
 
     def __post_init__(self) -> None:
         self.task_retention = _checked("task_retention", self.task_retention, 0.0, 1.0, low_open=True)
@@ -137,13 +144,17 @@ class TaskBudget:
             self.noise_sum_squares += sum((r - mean) ** 2 for r in retentions)
             self.noise_dof += len(retentions) - 1
 
+    def variance_of_mean(self, episodes: int) -> float | None:
+        """``σ² / n``: the sampling variance of the mean retention of ``episodes`` episodes; None before any spread."""
+        return None if self.noise_dof == 0 else self.noise_sum_squares / self.noise_dof / episodes
+
     def measurement_weight(self, episodes: int) -> float:
         """How much a measurement of ``episodes`` episodes counts, in (0, 1]: ``tol² / (tol² + σ² / n)``; 1 with no
         tolerance or no estimate of the spread yet."""
-        if self.measurement_tolerance is None or self.noise_dof == 0:
+        variance = self.variance_of_mean(episodes)
+        if self.measurement_tolerance is None or variance is None:
             return 1.0
-        variance_of_mean = self.noise_sum_squares / self.noise_dof / episodes
-        return self.measurement_tolerance**2 / (self.measurement_tolerance**2 + variance_of_mean)
+        return self.measurement_tolerance**2 / (self.measurement_tolerance**2 + variance)
 
     def update(self, task_returns: Iterable[float]) -> float:
         """
@@ -165,6 +176,12 @@ class TaskBudget:
         previous = self.smoothed_retention
         step = (1 - self.ema) * weight  # of the moving averages toward this measurement
         self.smoothed_retention = retention if previous is None else previous + step * (retention - previous)
+        variance = self.variance_of_mean(len(retentions))
+        if variance is not None:
+            if previous is None or self.smoothed_variance is None:  # (as precise as this measurement: no less)
+                self.smoothed_variance = variance
+            else:
+                self.smoothed_variance = (1 - step) ** 2 * self.smoothed_variance + step**2 * variance
         slack = retention - self.task_retention
         self.smoothed_slack += step * (slack - self.smoothed_slack)
         top = math.log1p(self.alpha_max)
@@ -174,6 +191,26 @@ class TaskBudget:
         self.alpha = min(math.expm1(min(max(raw, 0.0), top)), self.alpha_max)
         self.updates += 1
         return self.alpha
+
+    def verdict(self, z: float = 2.0) -> str:
+        """
+        Where the budget stands after the steps so far, judged on the smoothed retention and its sampling error:
+
+        - ``"unspent"``: above the target by more than ``z`` standard errors while α may still rise (train longer, or
+          start nearer the bound with ``alpha_init``; ``docs/discussion/budget.md`` measures a game that needs it);
+        - ``"overspent"``: below it by more than ``z`` standard errors while α is above 0;
+        - ``"at the bound"``: within that, or at a limit of α where nothing more can be done;
+        - ``"unmeasured"``: no Stage II measurement yet, or no estimate of the episodes' spread.
+        """
+        if self.smoothed_retention is None or self.smoothed_variance is None:
+            return "unmeasured"
+        gap = self.smoothed_retention - self.task_retention
+        margin = z * math.sqrt(self.smoothed_variance)
+        if gap > margin and self.alpha < self.alpha_max:
+            return "unspent"
+        if gap < -margin and self.alpha > 0.0:
+            return "overspent"
+        return "at the bound"
 
     def state_dict(self) -> dict[str, Any]:
         """Everything, settings and state, as plain numbers (what a model zip stores)."""

@@ -329,7 +329,7 @@ class RLHG(HumanSide, PPO):
         progress_bar: bool = False,
     ) -> SelfRLHG:
         self._stage_one_before_learn(progress_bar)
-        return super().learn(
+        super().learn(
             total_timesteps=total_timesteps,
             callback=callback,
             log_interval=log_interval,
@@ -337,6 +337,8 @@ class RLHG(HumanSide, PPO):
             reset_num_timesteps=reset_num_timesteps,
             progress_bar=progress_bar,
         )
+        self._report_task_budget()
+        return self
 
 
 class HRE(RLHG):

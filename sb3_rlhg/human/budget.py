@@ -65,9 +65,28 @@ class TaskBudgetControl:
             logger.record("human/task_reference", self.task_budget.reference)
             if self.task_budget.smoothed_retention is not None:
                 logger.record("human/task_retention", self.task_budget.smoothed_retention)
+            if self.task_budget.smoothed_variance is not None:
+                logger.record("human/task_retention_se", self.task_budget.smoothed_variance**0.5)
             if self.task_budget.last_weight is not None:
                 logger.record("human/task_measurement_weight", self.task_budget.last_weight)
         super()._compute_human_targets(dones)  # type: ignore[misc]
+
+    def _report_task_budget(self) -> None:
+        """After ``learn``, with ``verbose >= 1``: where the budget stands (:meth:`TaskBudget.verdict`), and what to do
+        when it is clearly unspent or overspent."""
+        budget = self.task_budget
+        if budget is None or self.verbose < 1 or budget.smoothed_retention is None:  # type: ignore[attr-defined]
+            return
+        verdict = budget.verdict()
+        se = "" if budget.smoothed_variance is None else f" ± {budget.smoothed_variance**0.5:.3f}"
+        advice = {
+            "unspent": ": the task has room left; train longer, or start nearer the bound (budget_kwargs alpha_init)",
+            "overspent": ": the task is below the bound; train longer, or start lower (budget_kwargs alpha_init)",
+        }.get(verdict, "")
+        print(
+            f"Task budget {budget.task_retention:g} {verdict}: smoothed retention {budget.smoothed_retention:.3f}{se} "
+            f"of the reference {budget.reference:.4g}, alpha {budget.alpha:.3g} after {budget.updates} steps{advice}"
+        )
 
     def _set_task_reference(self, where: str) -> None:
         """The reference from the episodes just collected with the frozen policy; none: a clear error."""

@@ -191,7 +191,7 @@ class RecurrentRLHG(HumanSide, RecurrentPPO):
         progress_bar: bool = False,
     ) -> SelfRecurrentRLHG:
         self._stage_one_before_learn(progress_bar)
-        return super().learn(
+        super().learn(
             total_timesteps=total_timesteps,
             callback=callback,
             log_interval=log_interval,
@@ -199,6 +199,8 @@ class RecurrentRLHG(HumanSide, RecurrentPPO):
             reset_num_timesteps=reset_num_timesteps,
             progress_bar=progress_bar,
         )
+        self._report_task_budget()
+        return self
 
 
 class RecurrentHRE(RecurrentRLHG):

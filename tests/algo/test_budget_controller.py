@@ -174,3 +174,54 @@ def test_a_controller_saved_on_alpha_itself_resumes_with_its_alpha_on_the_log_sc
     resumed = TaskBudget.from_state_dict(saved)
     assert resumed.integral == pytest.approx(math.log1p(2.0)) and resumed.alpha == 2.0
     assert resumed.update([19.0]) == pytest.approx(math.expm1(math.log1p(2.0)), rel=1e-9), "at no slack α stays"
+
+
+def test_the_verdict_says_where_the_budget_stands():
+    assert TaskBudget(task_retention=0.95, reference=20.0).verdict() == "unmeasured"
+    # a bound far beyond where α gets in 10 steps (α 1000), precisely measured: the budget is unspent
+    budget = TaskBudget(task_retention=0.95, reference=20.0)
+    budget.set_reference(20.0, 20.0 * (1 + 0.01 * np.random.default_rng(0).standard_normal(25)))
+    run(budget, LaggedAgent(slope=0.00005, noise=0.01), updates=10)
+    assert budget.verdict() == "unspent"
+    # the bound at α 2.5, reached and held
+    budget = TaskBudget(task_retention=0.95, reference=20.0)
+    budget.set_reference(20.0, 20.0 * (1 + 0.01 * np.random.default_rng(0).standard_normal(25)))
+    run(budget, LaggedAgent(noise=0.01), updates=120)
+    assert budget.verdict() == "at the bound"
+    # far past the bound (retention 0.88 at α 6): overspent
+    budget = TaskBudget(task_retention=0.95, reference=20.0, alpha_init=6.0)
+    budget.set_reference(20.0, 20.0 * (1 + 0.01 * np.random.default_rng(0).standard_normal(25)))
+    agent = LaggedAgent(noise=0.01)
+    agent.effective_alpha = 6.0
+    run(budget, agent, updates=1)
+    assert budget.verdict() == "overspent"
+    # the same slack as the unspent one, measured as noisily as random0's (spread 0.55, 4 episodes): no verdict
+    budget = TaskBudget(task_retention=0.95, reference=20.0)
+    budget.set_reference(20.0, 20.0 * (1 + 0.55 * np.random.default_rng(0).standard_normal(25)))
+    run(budget, LaggedAgent(slope=0.00005, noise=0.55), updates=10)
+    assert budget.verdict() == "at the bound"
+
+
+def test_the_smoothed_retentions_standard_error_matches_its_spread_over_seeds():
+    """At a fixed α (no task cost), ``smoothed_variance`` is the sampling variance of the smoothed retention."""
+    finals, variances = [], []
+    for seed in range(400):
+        agent = LaggedAgent(slope=0.0, noise=0.125, seed=seed)
+        budget = TaskBudget(task_retention=0.95, measurement_tolerance=0.05)
+        budget.set_reference(20.0, 20.0 * (1 + 0.125 * agent.rng.standard_normal(25)))
+        for _ in range(20):
+            budget.update(agent.episodes(budget.alpha, 20.0))
+        finals.append(budget.smoothed_retention)
+        variances.append(budget.smoothed_variance)
+    assert np.std(finals) == pytest.approx(np.sqrt(np.mean(variances)), rel=0.15)
+
+
+def test_a_controller_saved_before_the_standard_error_resumes_without_a_verdict_until_it_measures():
+    budget = TaskBudget(task_retention=0.95, reference=20.0)
+    run(budget, LaggedAgent(seed=1), updates=3)
+    state = budget.state_dict()
+    del state["smoothed_variance"]
+    resumed = TaskBudget.from_state_dict(state)
+    assert resumed.smoothed_variance is None and resumed.verdict() == "unmeasured"
+    resumed.update(LaggedAgent(seed=2).episodes(resumed.alpha, 20.0))
+    assert resumed.smoothed_variance is not None

@@ -1,6 +1,7 @@
 """A task budget (``task_retention``) in training: the reference from Stage I or a warm-up, α set by the controller
 after every Stage II rollout, saved and resumed exactly, and clear errors for bad budgets."""
 
+import csv
 import math
 
 import numpy as np
@@ -113,6 +114,24 @@ def test_agent_only_episodes_are_not_the_reference(pi0):
     model = RLHG.from_pretrained(pi0, env, seed=0, task_retention=0.95, human_advantage="hre")
     with pytest.raises(RuntimeError, match="no human-present episode"):
         model.learn(128)
+
+
+def test_learn_says_where_the_budget_stands(pi0, capsys, tmp_path):
+    from stable_baselines3.common.logger import configure
+
+    # retention about 1 against a budget of 0.5: after two rollouts the task has clear room left
+    model = budget_model(pi0, task_retention=0.5, verbose=1)
+    model.set_logger(configure(str(tmp_path), ["stdout", "csv"]))
+    model.learn(2 * model.n_steps * model.n_envs)
+    assert model.task_budget.verdict() == "unspent"
+    with open(tmp_path / "progress.csv") as progress:
+        logged = [float(v) for row in csv.DictReader(progress) if (v := row["human/task_retention_se"])]
+    assert logged[-1] == pytest.approx(model.task_budget.smoothed_variance**0.5)
+    printed = capsys.readouterr().out
+    assert "Task budget 0.5 unspent: smoothed retention" in printed and "train longer" in printed
+    quiet = budget_model(pi0, task_retention=0.5)
+    quiet.learn(quiet.n_steps * quiet.n_envs)
+    assert "Task budget" not in capsys.readouterr().out, "verbose=0 prints nothing"
 
 
 def test_the_recurrent_classes_take_a_budget():
