@@ -30,7 +30,7 @@ task has room):
 
 After training, :meth:`TaskBudget.verdict` says whether the budget is spent: the smoothed retention's sampling variance
 is carried beside it (``smoothed_variance``: the moving average's weights, squared, on each measurement's ``σ² / n``),
-and a retention more than two standard errors above the target, with α still free to rise, is ``"unspent"``. ``learn``
+and a retention more than two standard errors above the target is ``"unspent"``. ``learn``
 prints it with ``verbose >= 1``, and ``human/task_retention_se`` logs the standard error.
 
 At ``task_retention = 1`` the slack is never positive on average (every α > 0 trades some task for the human), so the
@@ -195,22 +195,16 @@ class TaskBudget:
     def verdict(self, z: float = 2.0) -> str:
         """
         Where the budget stands after the steps so far, judged on the smoothed retention and its sampling error:
-
-        - ``"unspent"``: above the target by more than ``z`` standard errors while α may still rise (train longer, or
-          start nearer the bound with ``alpha_init``; ``docs/discussion/budget.md`` measures a game that needs it);
-        - ``"overspent"``: below it by more than ``z`` standard errors while α is above 0;
-        - ``"at the bound"``: within that, or at a limit of α where nothing more can be done;
-        - ``"unmeasured"``: no Stage II measurement yet, or no estimate of the episodes' spread.
+        ``"unspent"`` (above the target by more than ``z`` standard errors: train longer, or start nearer the bound with
+        ``alpha_init``; ``docs/discussion/budget.md`` measures a game that needs it), ``"overspent"`` (below it by more
+        than ``z`` standard errors), ``"at the bound"`` (within that), or ``"unmeasured"`` (no Stage II measurement
+        yet, or no estimate of the episodes' spread).
         """
         if self.smoothed_retention is None or self.smoothed_variance is None:
             return "unmeasured"
         gap = self.smoothed_retention - self.task_retention
         margin = z * math.sqrt(self.smoothed_variance)
-        if gap > margin and self.alpha < self.alpha_max:
-            return "unspent"
-        if gap < -margin and self.alpha > 0.0:
-            return "overspent"
-        return "at the bound"
+        return "unspent" if gap > margin else "overspent" if gap < -margin else "at the bound"
 
     def state_dict(self) -> dict[str, Any]:
         """Everything, settings and state, as plain numbers (what a model zip stores)."""

@@ -51,8 +51,13 @@ def test_the_diagnostic_reads_alpha_and_the_pooled_spread(tmp_path, capsys):
     assert first["retention_spread"] == pytest.approx(math.sqrt(controllers[0].noise_sum_squares / controllers[0].noise_dof))
     assert 0.07 < first["retention_spread"] < 0.13, "the episodes' spread, 0.1"
     assert 0 < first["measurement_weight_mean"] < 1
+    assert [seed["verdict"] for seed in entry["seeds"]] == [controller.verdict() for controller in controllers]
+    assert first["verdict"] != "unmeasured"
     budget_controller.main(["--runs", str(tmp_path), "--games", GAME, "--methods", "hre", "--json", str(tmp_path / "c.json")])
-    assert f"| {GAME} | hre_retention0.95 | 2 |" in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    verdicts = sorted(controller.verdict() for controller in controllers)
+    column = "2 " + verdicts[0] if verdicts[0] == verdicts[1] else f"1 {verdicts[0]}, 1 {verdicts[1]}"
+    assert f"| {GAME} | hre_retention0.95 | 2 |" in printed and f"| {column} |" in printed
     assert json.loads((tmp_path / "c.json").read_text())["games"][GAME]["hre_retention0.95"]["seeds"][1]["seed"] == 1
     with pytest.raises(SystemExit, match="no finished budget runs"):
         budget_controller.main(["--runs", str(tmp_path / "empty"), "--games", GAME])

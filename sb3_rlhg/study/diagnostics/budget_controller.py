@@ -1,9 +1,9 @@
 """
 How did the task budget's controller set alpha in a study's budget runs? Per game, method and target, each seed's
 alpha at the end, its peak, the rollouts it spent at ``alpha_max``, the mean weight of its rollouts' steps
-(``human/task_measurement_weight``) and the per-episode spread of the task retention the controller pooled (its saved
-state: ``sqrt(noise_sum_squares / noise_dof)``), read from each finished run's rl-zoo3 ``progress.csv`` and model
-zip. A diagnostic for docs/discussion/budget.md:
+(``human/task_measurement_weight``), the per-episode spread of the task retention the controller pooled (its saved
+state: ``sqrt(noise_sum_squares / noise_dof)``) and the controller's own verdict (:meth:`TaskBudget.verdict`), read
+from each finished run's rl-zoo3 ``progress.csv`` and model zip. A diagnostic for docs/discussion/budget.md:
 
     .venv/bin/python scripts/diagnose_budget.py --runs runs/budget --games Overcooked-cramped_room Overcooked-random0 \
         --json results/budget_controller.json
@@ -22,11 +22,13 @@ import csv
 import json
 import math
 import pathlib
+from collections import Counter
 from typing import Any
 
 import numpy as np
 from stable_baselines3.common.save_util import load_from_zip_file
 
+from sb3_rlhg.budget import TaskBudget
 from sb3_rlhg.files import atomic_open
 from sb3_rlhg.study.frontiers import plan
 from sb3_rlhg.study.frontiers.summary import CONTINUED, _episodes
@@ -62,6 +64,8 @@ def controller_record(folder: pathlib.Path) -> dict[str, Any]:
         "measurement_weight_mean": float(np.mean(weights)) if weights else None,
         "measurement_tolerance": state.get("measurement_tolerance"),
         "retention_spread": spread,
+        # (saved before the controller carried its standard error: "unmeasured")
+        "verdict": TaskBudget.from_state_dict(state).verdict(),
         "alpha": alphas,
     }
 
@@ -111,18 +115,20 @@ def with_partner(out: pathlib.Path, runs: list[Run], partner: str, episodes: int
 
 def table(summary: dict[str, Any]) -> str:
     """The summary as a markdown table, one row per game and budget run."""
-    lines = ["| game | run | seeds | final alpha (median, range) | peak alpha (max) | at alpha_max | weight | spread |"]
-    lines.append("|---|---|---|---|---|---|---|---|")
+    head = "| game | run | seeds | final alpha (median, range) | peak alpha (max) | at alpha_max | weight | spread | verdicts"
+    lines = [head + " |", "|---|---|---|---|---|---|---|---|---|"]
     for game, entries in summary["games"].items():
         for name, entry in entries.items():
             seeds = entry["seeds"]
             finals = [seed["alpha_final"] for seed in seeds]
             at_max = sum(seed["rollouts_at_alpha_max"] > 0 for seed in seeds)
             weight, spread = entry["measurement_weight_mean_median"], entry["retention_spread_median"]
+            verdicts = Counter(seed.get("verdict", "unmeasured") for seed in seeds)
             lines.append(
                 f"| {game} | {name} | {len(seeds)} | {np.median(finals):.2f} ({min(finals):.2f}-{max(finals):.2f}) "
                 f"| {max(seed['alpha_peak'] for seed in seeds):.2f} | {at_max} of {len(seeds)} | "
-                f"{'-' if weight is None else f'{weight:.2f}'} | {'-' if spread is None else f'{spread:.3f}'} |"
+                f"{'-' if weight is None else f'{weight:.2f}'} | {'-' if spread is None else f'{spread:.3f}'} | "
+                f"{', '.join(f'{count} {verdict}' for verdict, count in sorted(verdicts.items()))} |"
             )
     return "\n".join(lines)
 
