@@ -65,6 +65,51 @@ def test_the_budget_runs_are_listed_as_jobs_beside_the_frontier(tmp_path):
     assert {job.eval_seed for job in listed} == {plan.EVAL_SEED} and listed[-1].evaluations["novice"] == 200
 
 
+def _frontiers_cli(*args):
+    return subprocess.run(
+        [sys.executable, str(ROOT / "scripts" / "study_frontiers.py"), *args],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=120,
+    )
+
+
+def test_steps_lengthen_every_trained_run_and_nothing_else(tmp_path):
+    result = _frontiers_cli(
+        "--games",
+        "Tag",
+        "--seeds",
+        "2",
+        "--alphas",
+        "--retentions",
+        "0.95",
+        "--steps",
+        "120000",
+        "--out",
+        str(tmp_path),
+        "--list",
+    )
+    assert result.returncode == 0, result.stderr[-2000:]
+    listed = [jobs.Job.from_json(shlex.split(line)[3]).run for line in result.stdout.strip().splitlines()]
+    study = [plan.pi0_run("Tag"), *plan.frontier_runs("Tag", 2, ()), *plan.budget_runs("Tag", 2, (0.95,))]
+    assert listed == [run if run.steps == 0 else dataclasses.replace(run, steps=120_000) for run in study]
+    assert [run.steps for run in listed] == [0, 120_000, 120_000, 120_000] and study[1].steps == 60_000
+    command = runs.command(listed[-1], tmp_path, 1.0)
+    assert command[command.index("-n") + 1] == "120000" and "primitive_value_timesteps:30000" in command, (
+        "Stage I as the study's"
+    )
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [(["--steps", "0", "--list"], "--steps must be a positive number"), (["--steps", "9000", "--publish"], "with --publish")],
+)
+def test_bad_steps_are_a_clear_error(args, message):
+    result = _frontiers_cli("--games", "Tag", *args)
+    assert result.returncode == 2 and message in result.stderr
+
+
 def test_ratios_to_a_reference_with_bootstrap_cis():
     rng = np.random.default_rng(0)
     agent = [np.column_stack([rng.normal(19.0, 1.0, 200), rng.normal(6.0, 1.0, 200)]) for _ in range(3)]

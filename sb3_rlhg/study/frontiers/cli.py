@@ -6,6 +6,8 @@ here one run after the other, as a list of jobs for any scheduler (``--list``) o
     .venv/bin/python scripts/study_frontiers.py --games Tag --seeds 0 1 2 3 4
     .venv/bin/python scripts/study_frontiers.py --games KAZ --alphas 2 --methods hre rlhg_gain
     .venv/bin/python scripts/study_frontiers.py --games Tag --retentions 0.95 0.9   # and the budget runs beside
+    .venv/bin/python scripts/study_frontiers.py --games Tag --alphas --retentions 0.95 --steps 120000 \
+        --out runs/budget_Tag_120k   # pi_0, PPO continued and the budget runs, all for 120,000 Stage II steps
     .venv/bin/python scripts/study_frontiers.py --summarize-only --publish   # results/, docs/results/frontiers.md
     .venv/bin/python scripts/study_frontiers.py --games Tag Overcooked-cramped_room --alphas 0.5 1 2 4 8 32 128 \
         --retentions 0.95 0.9 --out runs/budget --summarize-only --publish budget   # results/budget.json alone
@@ -65,6 +67,13 @@ def main(argv: list[str] | None = None) -> None:
     )
     parser.add_argument("--methods", nargs="+", choices=sorted(plan.METHODS), default=list(plan.METHODS))
     parser.add_argument("--scale", type=float, default=1.0, help="multiply every step budget (smoke runs)")
+    parser.add_argument(
+        "--steps",
+        type=int,
+        default=None,
+        help="Stage II steps of every trained run (PPO continued, fixed alpha, budget) in place of each game's; "
+        "Stage I as the study's; not with --publish (the published runs are the study's own length)",
+    )
     parser.add_argument("--out", type=pathlib.Path, default=ROOT / "runs" / "frontiers")
     parser.add_argument("--summarize-only", action="store_true")
     parser.add_argument(
@@ -78,7 +87,11 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
     if args.publish == "budget" and not args.retentions:
         parser.error("--publish budget needs --retentions (the budget runs to publish)")
-    runs = plan.plan(args.games, args.seeds, tuple(args.alphas), tuple(args.methods), tuple(args.retentions))
+    if args.steps is not None and args.steps <= 0:
+        parser.error(f"--steps must be a positive number of Stage II steps, got {args.steps}")
+    if args.steps is not None and args.publish:
+        parser.error(f"--steps {args.steps} with --publish: the published runs train each game's own Stage II steps")
+    runs = plan.plan(args.games, args.seeds, tuple(args.alphas), tuple(args.methods), tuple(args.retentions), args.steps)
     if not (args.list or args.summarize_only):
         check_pretrained(runs)
     if not jobs.dispatch(plan.jobs(runs, args.out, args.scale), args):

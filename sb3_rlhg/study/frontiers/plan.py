@@ -3,6 +3,7 @@ each method at every alpha and, under a task budget, HRE and RLHG ``gain`` at ev
 sets alpha), all from the committed pi_0 for the same steps through the same zoo YAML."""
 
 import pathlib
+from typing import Any
 
 from sb3_rlhg.study.jobs import Job
 from sb3_rlhg.study.runs import GAMES, Run, pretrained_zip
@@ -43,11 +44,25 @@ def pi0_run(game: str) -> Run:
     return Run(game, "pi_0", "ppo", steps=0, start=str(pretrained_zip(game)))
 
 
+def _start(game: str, seed: int, steps: int | None) -> dict[str, Any]:
+    """Where every trained run of ``game`` starts: the committed pi_0, for the game's Stage II steps or ``steps``."""
+    return {
+        "seed": seed,
+        "steps": FRONTIER_GAMES[game]["steps"] if steps is None else steps,
+        "start": str(pretrained_zip(game)),
+    }
+
+
 def frontier_runs(
-    game: str, seed: int, alphas: tuple[float, ...] = ALPHAS, methods: tuple[str, ...] = tuple(METHODS)
+    game: str,
+    seed: int,
+    alphas: tuple[float, ...] = ALPHAS,
+    methods: tuple[str, ...] = tuple(METHODS),
+    steps: int | None = None,
 ) -> list[Run]:
-    """PPO continued and each method at every alpha, for one seed, all from the committed pi_0."""
-    start = {"seed": seed, "steps": FRONTIER_GAMES[game]["steps"], "start": str(pretrained_zip(game))}
+    """PPO continued and each method at every alpha, for one seed, all from the committed pi_0 (for ``steps`` Stage II
+    steps; None: the game's)."""
+    start = _start(game, seed, steps)
     runs = [Run(game, "ppo_continued", "ppo", **start)]
     for method in methods:
         algo, params = METHODS[method]
@@ -56,11 +71,15 @@ def frontier_runs(
 
 
 def budget_runs(
-    game: str, seed: int, retentions: tuple[float, ...] = RETENTIONS, methods: tuple[str, ...] = BUDGET_METHODS
+    game: str,
+    seed: int,
+    retentions: tuple[float, ...] = RETENTIONS,
+    methods: tuple[str, ...] = BUDGET_METHODS,
+    steps: int | None = None,
 ) -> list[Run]:
     """Each budget method at every task retention, for one seed: as the fixed-alpha runs (same pi_0, YAML, partner,
     steps), with ``task_retention`` instead of alpha (the zoo then drops the YAML's alpha)."""
-    start = {"seed": seed, "steps": FRONTIER_GAMES[game]["steps"], "start": str(pretrained_zip(game))}
+    start = _start(game, seed, steps)
     runs = []
     for method in (m for m in methods if m in BUDGET_METHODS):
         algo, params = METHODS[method]
@@ -82,14 +101,19 @@ def plan(
     alphas: tuple[float, ...] = ALPHAS,
     methods: tuple[str, ...] = tuple(METHODS),
     retentions: tuple[float, ...] = (),
+    steps: int | None = None,
 ) -> list[Run]:
     """Every run of the frontiers: per game its pi_0, then per seed every frontier run and (``retentions``) every
-    budget run of the methods in :data:`BUDGET_METHODS`."""
+    budget run of the methods in :data:`BUDGET_METHODS`; all for ``steps`` Stage II steps (None: each game's)."""
     return [
         run
         for game in games
         for run in [pi0_run(game)]
-        + [r for s in seeds for r in frontier_runs(game, s, alphas, methods) + budget_runs(game, s, retentions, methods)]
+        + [
+            r
+            for s in seeds
+            for r in frontier_runs(game, s, alphas, methods, steps) + budget_runs(game, s, retentions, methods, steps)
+        ]
     ]
 
 
