@@ -194,17 +194,21 @@ class TaskBudget:
 
     def verdict(self, z: float = 2.0) -> str:
         """
-        Where the budget stands after the steps so far, judged on the smoothed retention and its sampling error:
-        ``"unspent"`` (above the target by more than ``z`` standard errors: train longer, or start nearer the bound with
+        Where the budget stands after the steps so far, judged on the smoothed retention and its sampling error
+        ``se``: ``"unspent"`` (above the target by more than ``z·se``: train longer, or start nearer the bound with
         ``alpha_init``; ``docs/discussion/budget.md`` measures a game that needs it), ``"overspent"`` (below it by more
-        than ``z`` standard errors), ``"at the bound"`` (within that), or ``"unmeasured"`` (no Stage II measurement
-        yet, or no estimate of the episodes' spread).
+        than ``z·se``), ``"at the bound"`` (within ``z·se``, where ``z·se`` is no wider than ``measurement_tolerance``,
+        or 0.05 without one), ``"too noisy to tell"`` (within a wider ``z·se``), or ``"unmeasured"`` (no Stage II
+        measurement yet, or no estimate of the episodes' spread).
         """
         if self.smoothed_retention is None or self.smoothed_variance is None:
             return "unmeasured"
         gap = self.smoothed_retention - self.task_retention
         margin = z * math.sqrt(self.smoothed_variance)
-        return "unspent" if gap > margin else "overspent" if gap < -margin else "at the bound"
+        if abs(gap) > margin:
+            return "unspent" if gap > 0 else "overspent"
+        resolution = 0.05 if self.measurement_tolerance is None else self.measurement_tolerance
+        return "at the bound" if margin <= resolution else "too noisy to tell"
 
     def state_dict(self) -> dict[str, Any]:
         """Everything, settings and state, as plain numbers (what a model zip stores)."""

@@ -199,7 +199,7 @@ def test_the_verdict_says_where_the_budget_stands():
     budget = TaskBudget(task_retention=0.95, reference=20.0)
     budget.set_reference(20.0, 20.0 * (1 + 0.55 * np.random.default_rng(0).standard_normal(25)))
     run(budget, LaggedAgent(slope=0.00005, noise=0.55), updates=10)
-    assert budget.verdict() == "at the bound"
+    assert budget.verdict() == "too noisy to tell"
 
 
 def test_the_smoothed_retentions_standard_error_matches_its_spread_over_seeds():
