@@ -30,8 +30,8 @@ task has room):
 
 After training, :meth:`TaskBudget.verdict` says whether the budget is spent: the smoothed retention's sampling variance
 is carried beside it (``smoothed_variance``: the moving average's weights, squared, on each measurement's ``σ² / n``),
-and a retention more than two standard errors above the target is ``"unspent"``. ``learn``
-prints it with ``verbose >= 1``, and ``human/task_retention_se`` logs the standard error.
+and a retention more than two standard errors above the target is ``"unspent"``. ``learn`` prints the verdict with
+``verbose >= 1``, and ``human/task_retention_se`` logs the standard error.
 
 At ``task_retention = 1`` the slack is never positive on average (every α > 0 trades some task for the human), so the
 integral stays at 0 and α near 0: the agent stays π_0, which is PPO continued. The controller is written by hand here
