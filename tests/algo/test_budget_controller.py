@@ -176,28 +176,33 @@ def test_a_controller_saved_on_alpha_itself_resumes_with_its_alpha_on_the_log_sc
     assert resumed.update([19.0]) == pytest.approx(math.expm1(math.log1p(2.0)), rel=1e-9), "at no slack α stays"
 
 
+def measure_reference(budget: TaskBudget, spread: float) -> None:
+    """The reference 20 from 25 episodes of the given per-episode spread of retention."""
+    budget.set_reference(20.0, 20.0 * (1 + spread * np.random.default_rng(0).standard_normal(25)))
+
+
 def test_the_verdict_says_where_the_budget_stands():
     assert TaskBudget(task_retention=0.95, reference=20.0).verdict() == "unmeasured"
     # a bound far beyond where α gets in 10 steps (α 1000), precisely measured: the budget is unspent
     budget = TaskBudget(task_retention=0.95, reference=20.0)
-    budget.set_reference(20.0, 20.0 * (1 + 0.01 * np.random.default_rng(0).standard_normal(25)))
+    measure_reference(budget, spread=0.01)
     run(budget, LaggedAgent(slope=0.00005, noise=0.01), updates=10)
     assert budget.verdict() == "unspent"
     # the bound at α 2.5, reached and held
     budget = TaskBudget(task_retention=0.95, reference=20.0)
-    budget.set_reference(20.0, 20.0 * (1 + 0.01 * np.random.default_rng(0).standard_normal(25)))
+    measure_reference(budget, spread=0.01)
     run(budget, LaggedAgent(noise=0.01), updates=120)
     assert budget.verdict() == "at the bound"
     # far past the bound (retention 0.88 at α 6): overspent
     budget = TaskBudget(task_retention=0.95, reference=20.0, alpha_init=6.0)
-    budget.set_reference(20.0, 20.0 * (1 + 0.01 * np.random.default_rng(0).standard_normal(25)))
+    measure_reference(budget, spread=0.01)
     agent = LaggedAgent(noise=0.01)
     agent.effective_alpha = 6.0
     run(budget, agent, updates=1)
     assert budget.verdict() == "overspent"
     # the same slack as the unspent one, measured as noisily as random0's (spread 0.55, 4 episodes): no verdict
     budget = TaskBudget(task_retention=0.95, reference=20.0)
-    budget.set_reference(20.0, 20.0 * (1 + 0.55 * np.random.default_rng(0).standard_normal(25)))
+    measure_reference(budget, spread=0.55)
     run(budget, LaggedAgent(slope=0.00005, noise=0.55), updates=10)
     assert budget.verdict() == "too noisy to tell"
 

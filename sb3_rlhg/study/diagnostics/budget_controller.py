@@ -123,7 +123,7 @@ def table(summary: dict[str, Any]) -> str:
             finals = [seed["alpha_final"] for seed in seeds]
             at_max = sum(seed["rollouts_at_alpha_max"] > 0 for seed in seeds)
             weight, spread = entry["measurement_weight_mean_median"], entry["retention_spread_median"]
-            verdicts = Counter(seed.get("verdict", "unmeasured") for seed in seeds)
+            verdicts = Counter(seed["verdict"] for seed in seeds)
             lines.append(
                 f"| {game} | {name} | {len(seeds)} | {np.median(finals):.2f} ({min(finals):.2f}-{max(finals):.2f}) "
                 f"| {max(seed['alpha_peak'] for seed in seeds):.2f} | {at_max} of {len(seeds)} | "
