@@ -113,7 +113,6 @@ async def play_game(server: StudyServer, ws: WebSocket, participant: dict[str, A
                 next_tick = loop.time()  # fell behind: go on at the rate, do not burst to catch up
         status = PRACTICE if practice else DONE
     finally:
-        server.runner.close(handle)
         if game_id is not None:
             if status == LEFT and server.stopping:
                 status = INTERRUPTED  # the server stopped, not the page: played again, as after a crash
@@ -131,6 +130,9 @@ async def play_game(server: StudyServer, ws: WebSocket, participant: dict[str, A
             writes.append(loop.run_in_executor(server.db, store.add_steps, batch, summary))
             if is_slow(actual, rate):
                 warn_slow(game_id, pid, actual, rate, t, during=False)
-        await asyncio.gather(*writes)
+        try:
+            server.runner.close(handle)  # after the summary is queued: nothing here may keep it from the database
+        finally:
+            await asyncio.gather(*writes)
     await ws.send_json({"type": "over", "score": float(human.sum()), "team": float(task), "steps": t, "practice": practice})
     await ws.send_json({"type": "state", "state": await server.state(await server.run_db(store.participant, pid))})

@@ -181,6 +181,22 @@ class StudyServer:
         """Play the participant's next game to its end (or until the page leaves): :func:`sb3_rlhg.play.playing.play_game`."""
         await play_game(self, ws, participant, partner)
 
+    async def stop_games(self) -> None:
+        """End every game still being played as 'interrupted' and wait until each has written its steps and summary.
+
+        Called before the runner and the database writer shut down: a game whose handler had not yet ended it (the
+        order in which uvicorn ends the websockets and the lifespan is not fixed) would otherwise find both gone and
+        lose its summary, staying 'playing' in the database.
+        """
+        self.stopping = True
+        loop = asyncio.get_running_loop()
+        games = [game for game in self.playing.values() if not game.done() and game.get_loop() is loop]
+        for game in games:
+            if not game.cancelling():  # a game already told to stop is writing its summary: let it finish
+                game.cancel()
+        with anyio.CancelScope(shield=True):
+            await asyncio.gather(*games, return_exceptions=True)
+
 
 def completion_code() -> str:
     """A participant's completion code: 12 random letters and digits (60 bits), shown on the thanks page."""
@@ -233,6 +249,7 @@ def create_app(config: StudyConfig, store: Store) -> FastAPI:
     @contextlib.asynccontextmanager
     async def lifespan(_app: FastAPI) -> Any:
         yield
+        await server.stop_games()
         server.runner.shutdown()
         server.db.shutdown(wait=True)  # the last batches are committed before the process ends
 

@@ -104,4 +104,10 @@ def test_a_stopped_server_marks_the_game_being_played_interrupted_with_its_steps
         server.process.wait(20)  # uvicorn stops gracefully, then re-raises the signal: the exit code is -15
     with sqlite3.connect(tmp_path / "study.sqlite") as db:
         ((status, steps, recorded),) = db.execute("SELECT status, steps, (SELECT COUNT(*) FROM steps) FROM games").fetchall()
-    assert status == "interrupted" and steps == recorded >= 20, (status, steps, recorded)
+    assert status == "interrupted" and steps == recorded >= 20, (
+        status,
+        steps,
+        recorded,
+        server.process.returncode,
+        server.read_log(),
+    )

@@ -142,6 +142,26 @@ def test_participants_resume_where_they_stopped_and_a_game_left_midway_is_played
         assert [g["status"] for g in games] == ["left"] and 0 < games[0]["steps"] == store.counts()["steps"]
 
 
+def test_stopping_the_games_before_their_pages_leave_ends_them_interrupted_with_every_step(tmp_path):
+    # the order in which a stopping uvicorn ends the websockets and the lifespan is not fixed: a game its handler has
+    # not ended yet is stopped by the lifespan (StudyServer.stop_games) and still writes its summary and steps
+    client, store = make_client(tmp_path, max_cycles=4000, rate=100.0)
+    server: web.StudyServer = client.app.state.server
+    with client:
+        token, _ = join(client, "p-stop")
+        with client.websocket_connect("/ws") as ws:
+            ws.send_text(json.dumps({"type": "hello", "token": token}))
+            ws.receive_json()
+            ws.send_text(json.dumps({"type": "start"}))
+            while ws.receive_json().get("t", 0) < 10:
+                pass
+            ws.portal.call(server.stop_games)  # on the game's own event loop, while its page is still open
+            games = store.table("games")
+            assert [g["status"] for g in games] == ["interrupted"], games
+            assert 10 <= games[0]["steps"] == store.counts()["steps"]
+            assert all(game.done() for game in server.playing.values())
+
+
 def test_sessions_are_private_and_the_admin_routes_need_the_token(tmp_path):
     client, store = make_client(tmp_path, games_per_agent=1)
     with client:
