@@ -10,8 +10,10 @@ Stage II, a save/load/continue, on CoinShare with one env ending its episodes by
 return's bootstrap path) and one by termination, with agent-only episodes (``beta < 1``).
 
 The digests depend on the installed torch, Stable-Baselines3, sb3-contrib and NumPy (their kernels and RNG streams):
-the fixture records their versions, and the test fails naming them when they differ. Regenerate the fixture (only at
-a commit whose behaviour is the reference) with::
+the fixture records their versions, and the test fails naming them when they differ. They also depend on the CPU
+kernels torch picks for the machine (AVX-512 where the CPU has it): the runs are made in a fresh process with ATen,
+MKL and oneDNN held to their AVX2 kernels (:data:`KERNELS`), so that any x86-64 machine with AVX2 computes the same
+bits. Regenerate the fixture (only at a commit whose behaviour is the reference) with::
 
     RLHG_REGENERATE_BIT_IDENTITY=1 .venv/bin/python -m pytest -p no:xdist -q tests/algo/test_bit_identity.py
 """
@@ -19,6 +21,9 @@ a commit whose behaviour is the reference) with::
 import hashlib
 import json
 import os
+import subprocess
+import sys
+import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -37,6 +42,9 @@ from sb3_rlhg import HRE, RLHG, CoinShareEnv, RecurrentHRE, RecurrentRLHG
 
 FIXTURE = Path(__file__).parent / "data" / "final_weights.json"
 REGENERATE = os.environ.get("RLHG_REGENERATE_BIT_IDENTITY") == "1"
+#: the CPU kernels the runs use, whatever the CPU: read once, at torch's first kernel, so set before the process starts
+#: (on a CPU with AVX-512 the default kernels moved the LSTM runs' digests: docs/findings.md, 2026-12-24)
+KERNELS = {"ATEN_CPU_CAPABILITY": "avx2", "MKL_ENABLE_INSTRUCTIONS": "AVX2", "ONEDNN_MAX_CPU_ISA": "AVX2"}
 SMALL = {"n_steps": 32, "batch_size": 32, "n_epochs": 2}
 SMALL_LSTM = {**SMALL, "policy_kwargs": {"lstm_hidden_size": 8, "net_arch": [16]}}
 HUMAN = {"seed": 5, "primitive_value_timesteps": 64, "primitive_value_epochs": 2, "human_net_arch": [16], "gain_net_arch": [8]}
@@ -150,10 +158,30 @@ def _fixture() -> dict[str, Any]:
     return json.loads(FIXTURE.read_text()) if FIXTURE.exists() else {"versions": versions(), "runs": {}}
 
 
-@pytest.mark.parametrize("name", sorted(RUNS))
-def test_final_state_is_bit_identical(name, tmp_path):
+def all_digests(out: Path) -> dict[str, Any]:
+    """Every run's digests and the kernels torch used, made in this process (see :func:`digests`)."""
     th.set_num_threads(1)
-    digests = state_digests(RUNS[name](tmp_path))
+    runs = {}
+    for name, run in RUNS.items():
+        (out / name).mkdir()
+        runs[name] = state_digests(run(out / name))
+    return {"cpu_capability": th.backends.cpu.get_cpu_capability(), "runs": runs}
+
+
+@pytest.fixture(scope="module")
+def digests(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
+    """:func:`all_digests` in a fresh process with :data:`KERNELS` set."""
+    out = tmp_path_factory.mktemp("bit_identity")
+    command = [sys.executable, __file__, str(out)]
+    subprocess.run(command, check=True, env={**os.environ, **KERNELS}, cwd=Path(__file__).parents[2], timeout=600)
+    made = json.loads((out / "digests.json").read_text())
+    assert made["cpu_capability"] == "AVX2", f"the runs used torch's {made['cpu_capability']} kernels, not AVX2"
+    return made["runs"]
+
+
+@pytest.mark.parametrize("name", sorted(RUNS))
+def test_final_state_is_bit_identical(name, digests):
+    digests = digests[name]
     if REGENERATE:
         fixture = _fixture()
         fixture["versions"] = versions()
@@ -187,3 +215,10 @@ def test_the_runs_take_every_path():
     assert truncated > 0 and terminated > 0 and agent_only > 0
     policies = {run["policy"] for run in fixture["runs"].values()}
     assert len(policies) == len(RUNS) == len(fixture["runs"])
+
+
+if __name__ == "__main__":  # the runs of the ``digests`` fixture, in their own process
+    folder = Path(sys.argv[1])
+    with tempfile.TemporaryDirectory(dir=folder) as scratch:
+        made = all_digests(Path(scratch))
+    (folder / "digests.json").write_text(json.dumps(made))

@@ -118,8 +118,10 @@ def test_the_thanks_page_has_a_completion_code_kept_with_the_participant_and_the
     assert store.settings()["completion:done-1"] == codes[0]  # kept in the database: the same after a restart
 
 
-def test_the_command_line_sets_the_practice_the_completion_url_and_the_hello_timeout(monkeypatch):
+def test_the_command_line_sets_the_practice_the_completion_url_and_the_hello_timeout(monkeypatch, tmp_path):
     from sb3_rlhg.play import server_cli, web
+
+    monkeypatch.chdir(tmp_path)  # the default --data, and its admin token file, are in the working directory
 
     started = []
     monkeypatch.setattr(web, "serve", lambda config, data, **_: started.append(config))
