@@ -53,11 +53,15 @@ def test_the_diagnostic_reads_alpha_and_the_pooled_spread(tmp_path, capsys):
     assert 0 < first["measurement_weight_mean"] < 1
     assert [seed["verdict"] for seed in entry["seeds"]] == [controller.verdict() for controller in controllers]
     assert first["verdict"] != "unmeasured"
+    assert first["retention_final"] == pytest.approx(controllers[0].smoothed_retention)
+    assert 0.85 < first["retention_final"] < 0.95, "the last rollouts' retention, 0.9"
+    assert first["retention_final_se"] == pytest.approx(math.sqrt(controllers[0].smoothed_variance))
     budget_controller.main(["--runs", str(tmp_path), "--games", GAME, "--methods", "hre", "--json", str(tmp_path / "c.json")])
     printed = capsys.readouterr().out
     verdicts = sorted(controller.verdict() for controller in controllers)
     column = "2 " + verdicts[0] if verdicts[0] == verdicts[1] else f"1 {verdicts[0]}, 1 {verdicts[1]}"
     assert f"| {GAME} | hre_retention0.95 | 2 |" in printed and f"| {column} |" in printed
+    assert f"| {entry['retention_final_median']:.3f} |" in printed
     assert json.loads((tmp_path / "c.json").read_text())["games"][GAME]["hre_retention0.95"]["seeds"][1]["seed"] == 1
     with pytest.raises(SystemExit, match="no finished budget runs"):
         budget_controller.main(["--runs", str(tmp_path / "empty"), "--games", GAME])

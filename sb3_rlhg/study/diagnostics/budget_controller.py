@@ -1,9 +1,10 @@
 """
 How did the task budget's controller set alpha in a study's budget runs? Per game, method and target, each seed's
 alpha at the end, its peak, the rollouts it spent at ``alpha_max``, the mean weight of its rollouts' steps
-(``human/task_measurement_weight``), the per-episode spread of the task retention the controller pooled (its saved
-state: ``sqrt(noise_sum_squares / noise_dof)``) and the controller's own verdict (:meth:`TaskBudget.verdict`), read
-from each finished run's rl-zoo3 ``progress.csv`` and model zip. A diagnostic for docs/discussion/budget.md:
+(``human/task_measurement_weight``), the smoothed retention it read at the end, the per-episode spread of the task
+retention the controller pooled (its saved state: ``sqrt(noise_sum_squares / noise_dof)``) and the controller's own
+verdict (:meth:`TaskBudget.verdict`), read from each finished run's rl-zoo3 ``progress.csv`` and model zip. A
+diagnostic for docs/discussion/budget.md:
 
     .venv/bin/python scripts/diagnose_budget.py --runs runs/budget --games Overcooked-cramped_room Overcooked-random0 \
         --json results/budget_controller.json
@@ -64,6 +65,9 @@ def controller_record(folder: pathlib.Path) -> dict[str, Any]:
         "measurement_weight_mean": float(np.mean(weights)) if weights else None,
         "measurement_tolerance": state.get("measurement_tolerance"),
         "retention_spread": spread,
+        # what the controller read at the end (training partner, the last rollouts) and that reading's standard error
+        "retention_final": state.get("smoothed_retention"),
+        "retention_final_se": None if state.get("smoothed_variance") is None else math.sqrt(state["smoothed_variance"]),
         # (saved before the controller carried its standard error: "unmeasured")
         "verdict": TaskBudget.from_state_dict(state).verdict(),
         "alpha": alphas,
@@ -81,7 +85,7 @@ def summarize(out: pathlib.Path, runs: list[Run]) -> dict[str, Any]:
         games.setdefault(run.game, {}).setdefault(run.name, {"seeds": []})["seeds"].append(controller_record(folder))
     for entries in games.values():
         for entry in entries.values():
-            for key in ("alpha_final", "alpha_peak", "measurement_weight_mean", "retention_spread"):
+            for key in ("alpha_final", "alpha_peak", "measurement_weight_mean", "retention_spread", "retention_final"):
                 values = [seed[key] for seed in entry["seeds"] if seed[key] is not None]
                 entry[f"{key}_median"] = float(np.median(values)) if values else None
     return {"games": games}
@@ -115,19 +119,22 @@ def with_partner(out: pathlib.Path, runs: list[Run], partner: str, episodes: int
 
 def table(summary: dict[str, Any]) -> str:
     """The summary as a markdown table, one row per game and budget run."""
-    head = "| game | run | seeds | final alpha (median, range) | peak alpha (max) | at alpha_max | weight | spread | verdicts"
-    lines = [head + " |", "|---|---|---|---|---|---|---|---|---|"]
+    head = "| game | run | seeds | final alpha (median, range) | peak alpha (max) | at alpha_max | weight | spread "
+    head += "| retention read at the end (median) | verdicts"
+    lines = [head + " |", "|---|---|---|---|---|---|---|---|---|---|"]
     for game, entries in summary["games"].items():
         for name, entry in entries.items():
             seeds = entry["seeds"]
             finals = [seed["alpha_final"] for seed in seeds]
             at_max = sum(seed["rollouts_at_alpha_max"] > 0 for seed in seeds)
             weight, spread = entry["measurement_weight_mean_median"], entry["retention_spread_median"]
+            read = entry["retention_final_median"]
             verdicts = Counter(seed["verdict"] for seed in seeds)
             lines.append(
                 f"| {game} | {name} | {len(seeds)} | {np.median(finals):.2f} ({min(finals):.2f}-{max(finals):.2f}) "
                 f"| {max(seed['alpha_peak'] for seed in seeds):.2f} | {at_max} of {len(seeds)} | "
                 f"{'-' if weight is None else f'{weight:.2f}'} | {'-' if spread is None else f'{spread:.3f}'} | "
+                f"{'-' if read is None else f'{read:.3f}'} | "
                 f"{', '.join(f'{count} {verdict}' for verdict, count in sorted(verdicts.items()))} |"
             )
     return "\n".join(lines)
