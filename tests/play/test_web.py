@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -50,6 +51,13 @@ def join(client: TestClient, pid: str, consent: bool = True) -> tuple[str, dict]
     if consent:
         state = client.post("/api/consent", headers={"X-Session-Token": token}).json()
     return token, state
+
+
+def start_game(ws: Any, token: str) -> None:
+    """Say hello on an open websocket and start the participant's next game (its first message is next)."""
+    ws.send_text(json.dumps({"type": "hello", "token": token}))
+    ws.receive_json()
+    ws.send_text(json.dumps({"type": "start"}))
 
 
 def play_game(client: TestClient, token: str, keys: dict[int, tuple[str, bool]] | None = None) -> list[dict]:
@@ -127,9 +135,7 @@ def test_participants_resume_where_they_stopped_and_a_game_left_midway_is_played
     with client:
         token, _ = join(client, "p-2")
         with client.websocket_connect("/ws") as ws:
-            ws.send_text(json.dumps({"type": "hello", "token": token}))
-            ws.receive_json()
-            ws.send_text(json.dumps({"type": "start"}))
+            start_game(ws, token)
             for _ in range(6):
                 ws.receive_json()
         # the page closed mid-game: the game is kept as 'left' with its steps, and not counted
@@ -150,9 +156,7 @@ def test_stopping_the_games_before_their_pages_leave_ends_them_interrupted_with_
     with client:
         token, _ = join(client, "p-stop")
         with client.websocket_connect("/ws") as ws:
-            ws.send_text(json.dumps({"type": "hello", "token": token}))
-            ws.receive_json()
-            ws.send_text(json.dumps({"type": "start"}))
+            start_game(ws, token)
             while ws.receive_json().get("t", 0) < 10:
                 pass
             ws.portal.call(server.stop_games)  # on the game's own event loop, while its page is still open
