@@ -43,7 +43,7 @@ from sb3_rlhg import HRE, RLHG, CoinShareEnv, RecurrentHRE, RecurrentRLHG
 FIXTURE = Path(__file__).parent / "data" / "final_weights.json"
 REGENERATE = os.environ.get("RLHG_REGENERATE_BIT_IDENTITY") == "1"
 #: the CPU kernels the runs use, whatever the CPU: read once, at torch's first kernel, so set before the process starts
-#: (on a CPU with AVX-512 the default kernels moved the LSTM runs' digests: docs/findings.md, 2026-12-24)
+#: (on a CPU with AVX-512 the default kernels moved the LSTM runs' digests: docs/findings.md)
 KERNELS = {"ATEN_CPU_CAPABILITY": "avx2", "MKL_ENABLE_INSTRUCTIONS": "AVX2", "ONEDNN_MAX_CPU_ISA": "AVX2"}
 SMALL = {"n_steps": 32, "batch_size": 32, "n_epochs": 2}
 SMALL_LSTM = {**SMALL, "policy_kwargs": {"lstm_hidden_size": 8, "net_arch": [16]}}
