@@ -145,26 +145,29 @@ Read in human_aware_rl (master: `ppo/ppo.py`'s defaults, `experiments/ppo_{bc,sp
     on the one before). With itself it makes 167.0 (1.37x 2019's SP+SP); with H_proxy 24.2 / 24.8, mean 24.5, 0.78x
     2019's 31.5: just outside 20 %, where the 3M runs made 0.05x and 0.17x. One seed, so no CI over training seeds.
     On random3 the miss is mostly the steps; the conv net is not measured.
-  - `settings_2019` at 2019's steps on all five layouts (2026-12-24), seed 0: the same command with each layout's
+  - `settings_2019` at 2019's steps on all five layouts (2026-12-24), seed 0, and seed 1 on cramped_room and
+    asymmetric_advantages: the same command with each layout's
     2019 PPO_SP game steps as samples ×2 (`--layout <layout> --steps <2 × 2019's> --train-variant settings_2019
     --train-out runs/overcooked_benchmark_sp_2019_steps`), then scored by the same command with `--variant as_2019
     --merge results/overcooked_benchmark.json --out runs/sp_2019_steps.json --page runs/sp_2019_steps.md` (its PPO
     cells: `results/overcooked_benchmark_sp_2019_steps.json`). Two runs at a time, one torch thread each, load average 2.0,
     on a faster machine than the 3M runs' (AMD EPYC with AVX-512: 10-11k samples/s a run). Every self-play curve
     plateaued (last quarter -0.3 % to +2.2 % on the one before). Mean of seats with H_proxy, ratio to 2019 (95 % CI:
-    the games and 2019's seeds; one training seed, so no spread over seeds), self-play with itself, training time:
+    seeds, then games, and 2019's seeds; with one training seed, games only), self-play with itself, training time:
 
-    | layout | samples | with H_proxy: seat0 / seat1 | mean of seats | ratio | within 20 % | SP+SP (ratio) | train s |
-    |---|---|---|---|---|---|---|---|
-    | cramped_room | 12M | 128.0 / 128.6 | 128.3 [123.1, 133.5] | 1.23 [1.13, 1.35] | no (above) | 258.2 (1.30) | 1,098 |
-    | asymmetric_advantages | 14M | 32.0 / 96.4 | 64.2 [55.6, 72.7] | 0.91 [0.67, 1.35] | yes | 480.0 (2.87) | 1,370 |
-    | coordination_ring | 20M | 55.0 / 58.0 | 56.5 [53.2, 59.8] | 0.81 [0.65, 1.05] | yes | 220.0 (1.15) | 1,852 |
-    | random0 | 15M | 39.0 / 41.2 | 40.1 [36.0, 44.4] | 1.31 [0.98, 1.93] | no (above) | 319.8 (2.11) | 1,410 |
-    | random3 | 16M | 24.2 / 24.8 | 24.5 [22.3, 26.7] | 0.78 [0.67, 0.91] | no (below) | 167.0 (1.37) | 1,553 |
+    | layout | seeds | samples | H_proxy: seat0/seat1 | mean of seats | ratio | within 20 % | SP+SP (ratio) | train s a run |
+    |---|---|---|---|---|---|---|---|---|
+    | cramped_room | 2 | 12M | 135.2/134.1 | 134.7 [125.9, 142.9] | 1.29 [1.17, 1.43] | above | 258.9 (1.30) | 1,098-1,099 |
+    | asymmetric_advantages | 2 | 14M | 34.8/106.3 | 70.6 [60.2, 81.1] | 1.00 [0.73, 1.49] | yes | 479.9 (2.87) | 1,356-1,370 |
+    | coordination_ring | 1 | 20M | 55.0/58.0 | 56.5 [53.2, 59.8] | 0.81 [0.65, 1.05] | yes | 220.0 (1.15) | 1,852 |
+    | random0 | 1 | 15M | 39.0/41.2 | 40.1 [36.0, 44.4] | 1.31 [0.98, 1.93] | above | 319.8 (2.11) | 1,410 |
+    | random3 | 1 | 16M | 24.2/24.8 | 24.5 [22.3, 26.7] | 0.78 [0.67, 0.91] | below | 167.0 (1.37) | 1,553 |
+
+    Seed 1 against seed 0, mean of seats: cramped_room 141.0 / 128.3, asymmetric_advantages 76.9 / 64.2.
 
     2019's steps change which layouts miss, not how many: 2 of 5 within 20 % (asymmetric_advantages,
     coordination_ring), as with the recipe at 3M (asymmetric_advantages, random0). cramped_room and random0
-    now lie above 2019's (by 23 % and 31 %; random0's CI, from 2019's five seeds, reaches 0.98), where the 3M
+    now lie above 2019's (by 29 % and 31 %; random0's CI, from 2019's five seeds, reaches 0.98), where the 3M
     settings_2019 runs lay at 1.35x and 0.37x: on random0 the shaping annealed over 2019's 2.5M game steps no longer
     collapses self-play (2.11x 2019's SP+SP). coordination_ring gains nothing from the steps (0.87x at 3M over two
     seeds, 0.81x here). random3's run came out exactly as on 2026-12-22 (24.2 / 24.8, SP+SP 167.0) on the other
