@@ -189,13 +189,20 @@ class StudyServer:
         lose its summary, staying 'playing' in the database.
         """
         self.stopping = True
-        loop = asyncio.get_running_loop()
-        games = [game for game in self.playing.values() if not game.done() and game.get_loop() is loop]
-        for game in games:
-            if not game.cancelling():  # a game already told to stop is writing its summary: let it finish
-                game.cancel()
-        with anyio.CancelScope(shield=True):
-            await asyncio.gather(*games, return_exceptions=True)
+        loop = asyncio.get_running_loop()  # (Starlette's TestClient runs each websocket on an event loop of its own)
+        await end_games([game for game in self.playing.values() if game.get_loop() is loop])
+
+
+async def end_games(games: list[asyncio.Task]) -> None:
+    """Cancel the games not yet done and wait until each has written its steps and summary. Shielded: a server
+    shutting down cancels the caller too, and the games must still commit. A game already told to stop is writing its
+    summary: it is not cancelled again. What a game failed with is its done callback's to log (:func:`_log_failure`)."""
+    games = [game for game in games if not game.done()]
+    for game in games:
+        if not game.cancelling():
+            game.cancel()
+    with anyio.CancelScope(shield=True):
+        await asyncio.gather(*games, return_exceptions=True)
 
 
 def completion_code() -> str:
@@ -355,14 +362,8 @@ def create_app(config: StudyConfig, store: Store) -> FastAPI:
             if closed.code == CLOSE_RESTART:  # uvicorn closes every websocket with 1012 when it stops
                 server.stopping = True
         finally:
-            if game is not None and not game.done():
-                game.cancel()
-                # shielded: a server shutting down cancels this handler too, and the game must still commit its steps
-                with (
-                    anyio.CancelScope(shield=True),
-                    contextlib.suppress(asyncio.CancelledError, WebSocketDisconnect, RuntimeError),
-                ):
-                    await game
+            if game is not None:
+                await end_games([game])
 
     @app.get("/api/admin/summary", dependencies=[Depends(require_admin)])
     async def summary() -> JSONResponse:

@@ -23,7 +23,6 @@ import json
 import os
 import subprocess
 import sys
-import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -219,6 +218,5 @@ def test_the_runs_take_every_path():
 
 if __name__ == "__main__":  # the runs of the ``digests`` fixture, in their own process
     folder = Path(sys.argv[1])
-    with tempfile.TemporaryDirectory(dir=folder) as scratch:
-        made = all_digests(Path(scratch))
-    (folder / "digests.json").write_text(json.dumps(made))
+    (folder / "runs").mkdir()
+    (folder / "digests.json").write_text(json.dumps(all_digests(folder / "runs")))
