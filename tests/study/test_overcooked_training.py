@@ -39,7 +39,7 @@ def test_a_variant_has_its_own_folder_and_zoo_overrides(tmp_path):
     assert training.cell_name(job) == "ppo_bc_scratch+h_proxy" and training.base_pairing("ppo_bc_scratch+h_proxy") == (
         "ppo_bc+h_proxy"
     )
-    unknown = r"Unknown benchmark variant 'warm': expected '' or one of \['scratch', 'settings_2019'\]"
+    unknown = r"Unknown benchmark variant 'warm': expected '' or one of \['scratch', 'settings_2019', 'settings_2019_best'\]"
     with pytest.raises(ValueError, match=unknown):
         TrainJob("ppo_bc", "random0", 0, variant="warm")
     with pytest.raises(ValueError, match=r"The benchmark variant 'scratch' is for \['ppo_bc', 'ppo_hp'\], not 'ppo_sp'"):
@@ -63,6 +63,36 @@ def test_self_play_with_2019s_settings_anneals_the_shaping_to_zero_and_raises_th
     assert logged == [1.0, 0.0, 0.0]
     assert PPO.load(folder / "model.zip").ent_coef == 0.1
     assert training.cell_name(job) == "ppo_sp_settings_2019+h_proxy"
+
+
+def test_the_best_checkpoint_is_the_update_with_self_plays_highest_sparse_reward_over_its_last_100_games(
+    tmp_path, monkeypatch
+):
+    from stable_baselines3 import PPO
+
+    from sb3_rlhg.study.overcooked import self_play
+
+    monkeypatch.setattr(self_play, "BEST_THRESHOLD", -1.0)  # a tiny run cooks nothing: every first value is a best
+    saves, save = [], self_play.save_model_atomic
+    monkeypatch.setattr(
+        self_play, "save_model_atomic", lambda model, path: saves.append(model.num_timesteps) or save(model, path)
+    )
+    job = TrainJob("ppo_sp", "random0", 0, variant="settings_2019_best", **{**TINY, "steps": 9600})
+    record = training.train(job, tmp_path)
+    assert record["model"] == self_play.BEST_MODEL and record["best"]["timesteps"] == saves[-1]
+    # checked after each update (3,200 samples), saved when it beat every value before (the first one always does)
+    assert saves[0] == 3200 and saves == sorted(set(saves)) and set(saves) <= {3200, 6400, 9600}
+    assert PPO.load(job.folder(tmp_path) / self_play.BEST_MODEL).num_timesteps == saves[-1]
+    training.evaluate(job, tmp_path)  # the table's games are the best checkpoint's, and so are self-play's
+    assert self_play.evaluate_self_play(job, tmp_path)["rewards"] is not None
+
+    monkeypatch.undo()
+    real = TrainJob("ppo_sp", "random0", 1, variant="settings_2019_best", **{**TINY, "steps": 3200})
+    with pytest.raises(RuntimeError, match=r"no update of self-play passed 2019's threshold .*50\.0"):
+        training.train(real, tmp_path)  # random play does not cook 2.5 soups a game
+    settings = TrainJob("ppo_sp", "random0", 1, variant="settings_2019", **{**TINY, "steps": 3200})
+    assert json.loads(json.dumps(training.train(settings, tmp_path)))["best"] is None
+    assert PPO.load(settings.folder(tmp_path) / "model.zip").num_timesteps == 3200
 
 
 def test_each_job_trains_records_its_curve_and_plays_both_seats(trained):

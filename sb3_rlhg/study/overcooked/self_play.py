@@ -7,11 +7,12 @@ from __future__ import annotations
 import json
 import pathlib
 import time
+from collections import deque
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from sb3_rlhg.files import write_json_atomic
+from sb3_rlhg.files import save_model_atomic, write_json_atomic
 
 if TYPE_CHECKING:
     from sb3_rlhg.study.overcooked.training import TrainJob
@@ -19,6 +20,12 @@ if TYPE_CHECKING:
 
 #: PPO_SP with itself: 2019's SP+SP column
 SELF_PLAY_EVALUATION = "eval_self_play.json"
+#: the run's best checkpoint as 2019 kept it (their baselines fork, ``ppo2.py``; ``best=True`` scored it in their
+#: table): after every update, the team's mean sparse reward over the last 100 training episodes; a value above
+#: every earlier one and above ``SAVE_BEST_THRESH`` (50, 2.5 soups) saves the model over the last best
+BEST_MODEL = "best_model.zip"
+BEST_EPISODES = 100
+BEST_THRESHOLD = 50.0
 
 
 def self_play_hyperparameters(config: pathlib.Path, layout: str) -> tuple[dict, int]:
@@ -50,11 +57,15 @@ def shaping_weight(num_timesteps: int, total_timesteps: int, horizon: float | No
 
 def train_self_play(
     job: TrainJob, folder: pathlib.Path, config: pathlib.Path, env_kwargs: dict, variant: dict | None = None
-) -> None:
+) -> dict | None:
     """Train ``job`` into ``folder`` (``model.zip``, ``evaluations.npz``, ``train.log``), its env ``env_kwargs``,
     evaluated every ``job.eval_freq`` steps by ``job.eval_episodes`` games of self-play. ``variant`` (an entry of
     :data:`sb3_rlhg.study.overcooked.training.VARIANTS`) overrides hyperparameters (``params``) and anneals the shaped
-    reward (``shaping_horizon``), set at the start of every rollout."""
+    reward (``shaping_horizon``), set at the start of every rollout. 2019's best checkpoint is kept beside the final
+    model (:data:`BEST_MODEL`, absent if no update passed the threshold).
+
+    :return: the best checkpoint's update: ``{"timesteps", "team_sparse_reward"}`` (None if none was saved)
+    """
     import torch as th
     from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import BaseCallback, EveryNTimesteps
@@ -91,11 +102,43 @@ def train_self_play(
             model.policy.set_training_mode(False)  # as SB3 leaves it between updates
             return True
 
-    callbacks = [EveryNTimesteps(job.eval_freq, Evaluate())] + ([AnnealShaping()] if horizon is not None else [])
+    class KeepBest(BaseCallback):
+        def __init__(self) -> None:
+            super().__init__()
+            self.running: np.ndarray | None = None  # each slot's sparse reward in its current episode
+            self.episodes: deque[float] = deque(maxlen=2 * BEST_EPISODES)  # a slot is a seat: two make a game
+            self.best: dict | None = None
+
+        def _on_step(self) -> bool:
+            sparse = np.array([info["sparse_reward"] for info in self.locals["infos"]])
+            self.running = sparse if self.running is None else self.running + sparse
+            for slot in np.flatnonzero(self.locals["dones"]):
+                self.episodes.append(float(self.running[slot]))
+                self.running[slot] = 0.0
+            return True
+
+        def _after_update(self) -> None:
+            if not self.episodes:
+                return
+            team = 2.0 * float(np.mean(self.episodes))  # the mean over games of both seats' sum
+            if team > max(BEST_THRESHOLD, self.best["team_sparse_reward"] if self.best else -np.inf):
+                save_model_atomic(model, folder / BEST_MODEL)
+                self.best = {"timesteps": model.num_timesteps, "team_sparse_reward": team}
+
+        def _on_rollout_start(self) -> None:  # the update of the rollout before has been made
+            self._after_update()
+
+        def _on_training_end(self) -> None:  # and the last one's
+            self._after_update()
+
+    keep_best = KeepBest()
+    callbacks = [EveryNTimesteps(job.eval_freq, Evaluate()), keep_best]
+    callbacks += [AnnealShaping()] if horizon is not None else []
     model.learn(job.steps, callback=callbacks)
     model.save(folder / "model.zip")
     np.savez(folder / "evaluations.npz", timesteps=np.array(timesteps), results=np.array(results))
     env.close()
+    return keep_best.best
 
 
 def evaluate_self_play(job: TrainJob, out: pathlib.Path) -> dict | None:
@@ -105,11 +148,14 @@ def evaluate_self_play(job: TrainJob, out: pathlib.Path) -> dict | None:
         return None
     from stable_baselines3 import PPO
 
+    from sb3_rlhg.study.overcooked.training import RUN_RECORD
+
     path = job.folder(out) / SELF_PLAY_EVALUATION
     if path.is_file():
         return json.loads(path.read_text())
     start = time.time()
-    policy = PPO.load(job.folder(out) / "model.zip", device="cpu").policy
+    folder = job.folder(out)
+    policy = PPO.load(folder / json.loads((folder / RUN_RECORD).read_text())["model"], device="cpu").policy
     entry: dict = {"rewards": self_play_games(policy, job.layout, job.games, 20_000 + job.seed).tolist()}
     entry["seconds"] = round(time.time() - start, 1)
     write_json_atomic(path, entry)

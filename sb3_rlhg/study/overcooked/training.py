@@ -28,7 +28,14 @@ import numpy as np
 
 from sb3_rlhg.files import write_json_atomic
 from sb3_rlhg.study.machine import machine
-from sb3_rlhg.study.overcooked.self_play import SELF_PLAY_EVALUATION, evaluate_self_play, self_play_cell_name, train_self_play
+from sb3_rlhg.study.overcooked.self_play import (
+    BEST_MODEL,
+    BEST_THRESHOLD,
+    SELF_PLAY_EVALUATION,
+    evaluate_self_play,
+    self_play_cell_name,
+    train_self_play,
+)
 from sb3_rlhg.study.runs import ROOT, run_logged, zoo_outputs
 
 #: the benchmark's zoo hyperparameters, one entry per layout
@@ -80,6 +87,12 @@ VARIANTS = {
         },
         "description": "PPO_SP with 2019's entropy bonus 0.1 and shaped reward annealed to 0 (2019's fraction of a run)",
     },
+}
+# the same runs scored from the checkpoint 2019 scored: the best by self-play's training reward (``self_play.BEST_MODEL``)
+VARIANTS["settings_2019_best"] = {
+    **VARIANTS["settings_2019"],
+    "checkpoint": "best",
+    "description": "as settings_2019, scored from 2019's best checkpoint (self-play's mean sparse reward, last 100 games)",
 }
 RUN_RECORD = "run.json"
 EVALUATION = "eval_h_proxy.json"
@@ -187,13 +200,22 @@ def train(job: TrainJob, out: pathlib.Path) -> dict:
     if job.method == "ppo_sp":
         cmd = None
         print(f"[{time.strftime('%H:%M:%S')}] {job.method} {job.layout} seed {job.seed}: self-play", flush=True)
-        train_self_play(job, folder, CONFIG, METHODS["ppo_sp"]["env_kwargs"], VARIANTS.get(job.variant))
+        best = train_self_play(job, folder, CONFIG, METHODS["ppo_sp"]["env_kwargs"], VARIANTS.get(job.variant))
     else:
         cmd = job.zoo_command(out)
         print(f"[{time.strftime('%H:%M:%S')}] {job.method} {job.layout} seed {job.seed}: {' '.join(cmd[1:])}", flush=True)
         run_logged(cmd, folder)
     record = {"job": dataclasses.asdict(job), "command": cmd, "seconds": round(time.time() - start), "machine": machine()}
     record.update(model=str(model_path(job, out).relative_to(folder)), curve=curve(job, out))
+    if job.method == "ppo_sp":
+        record["best"] = best
+        if VARIANTS.get(job.variant, {}).get("checkpoint") == "best":
+            if best is None:
+                raise RuntimeError(
+                    f"{folder}: no update of self-play passed 2019's threshold for a best checkpoint ({BEST_THRESHOLD} "
+                    "team sparse reward over the last 100 games): train longer, or score the final model (settings_2019)"
+                )
+            record["model"] = BEST_MODEL
     write_json_atomic(folder / RUN_RECORD, record)
     return record
 
