@@ -39,7 +39,8 @@ def test_a_variant_has_its_own_folder_and_zoo_overrides(tmp_path):
     assert training.cell_name(job) == "ppo_bc_scratch+h_proxy" and training.base_pairing("ppo_bc_scratch+h_proxy") == (
         "ppo_bc+h_proxy"
     )
-    unknown = r"Unknown benchmark variant 'warm': expected '' or one of \['scratch', 'settings_2019', 'settings_2019_best'\]"
+    names = r"\['scratch', 'settings_2019', 'settings_2019_best', 'settings_2019_conv'\]"
+    unknown = rf"Unknown benchmark variant 'warm': expected '' or one of {names}"
     with pytest.raises(ValueError, match=unknown):
         TrainJob("ppo_bc", "random0", 0, variant="warm")
     with pytest.raises(ValueError, match=r"The benchmark variant 'scratch' is for \['ppo_bc', 'ppo_hp'\], not 'ppo_sp'"):
@@ -93,6 +94,44 @@ def test_the_best_checkpoint_is_the_update_with_self_plays_highest_sparse_reward
     settings = TrainJob("ppo_sp", "random0", 1, variant="settings_2019", **{**TINY, "steps": 3200})
     assert json.loads(json.dumps(training.train(settings, tmp_path)))["best"] is None
     assert PPO.load(settings.folder(tmp_path) / "model.zip").num_timesteps == 3200
+
+
+def test_2019s_network_reads_the_lossless_masks_and_plays_with_a_clone_that_reads_features(tmp_path, monkeypatch):
+    from gymnasium import spaces
+    from stable_baselines3 import PPO
+
+    from sb3_rlhg.study.overcooked import self_play
+    from sb3_rlhg.study.overcooked.network import Conv2019
+    from sb3_rlhg.study.overcooked.pairings import play_games
+
+    with pytest.raises(ValueError, match=r"at least 3x3 cells, got an observation of shape \(96,\).*'lossless'"):
+        Conv2019(spaces.Box(-1.0, 1.0, shape=(96,)))
+    monkeypatch.setattr(self_play, "BEST_THRESHOLD", -1.0)  # a tiny run cooks nothing
+    job = TrainJob("ppo_sp", "random0", 0, variant="settings_2019_conv", **{**TINY, "steps": 3200})
+    training.run_job(job, tmp_path)
+    model = PPO.load(job.folder(tmp_path) / self_play.BEST_MODEL)
+    extractor = model.policy.features_extractor
+    assert isinstance(extractor, Conv2019) and model.observation_space.shape == (5, 5, 26)
+    convolutions = [layer for layer in extractor.net if layer.__class__.__name__ == "Conv2d"]
+    dense = [layer for layer in extractor.net if layer.__class__.__name__ == "Linear"]
+    assert [c.kernel_size for c in convolutions] == [(5, 5), (3, 3), (3, 3)] and {c.out_channels for c in convolutions} == {25}
+    assert [d.in_features for d in dense] == [25 * 3 * 3, 64, 64] and model.policy.action_net.in_features == 64
+    played = json.loads((job.folder(tmp_path) / training.EVALUATION).read_text())
+    assert len(played["seat0"]) == len(played["seat1"]) == 2
+    assert len(json.loads((job.folder(tmp_path) / SELF_PLAY_EVALUATION).read_text())["rewards"]) == 2
+
+    seen = []
+
+    class Still:  # stays put, noting what it sees
+        def reset(self, seed=None):
+            pass
+
+        def __call__(self, obs, info):
+            seen.append(np.shape(obs))
+            return 4
+
+    play_games("random0", (Still(), Still()), 1, 0, horizon=2, observation=("featurized", "lossless"))
+    assert seen == [(96,), (5, 5, 26)] * 2
 
 
 def test_each_job_trains_records_its_curve_and_plays_both_seats(trained):

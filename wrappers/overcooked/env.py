@@ -342,12 +342,16 @@ class OvercookedParallelEnv(ParallelEnv):
         """Each seat's action space: Discrete(6)."""
         return self._action_space
 
-    def observe(self, state: Any) -> dict[str, np.ndarray]:
-        """Both seats' observations of ``state`` (an ``OvercookedState``)."""
+    def observe(self, state: Any, observation: str | None = None) -> dict[str, np.ndarray]:
+        """Both seats' observations of ``state`` (an ``OvercookedState``): the env's kind, or ``observation``'s
+        (``"featurized"`` or ``"lossless"``: what a player that sees the other kind is given)."""
+        observation = self.observation if observation is None else observation
+        if observation not in OBSERVATIONS:
+            raise ValueError(f"Unknown Overcooked observation {observation!r}: expected one of {list(OBSERVATIONS)}")
         if self.featurizer.mdp is not self.mdp or self.featurizer.distances is not self.distances:
             # the MDP or planner was replaced after construction: tables of the old one would be wrong in silence
             self.featurizer = make_featurizer(self.featurizer_name, self.mdp, self.distances)
-        if self.observation == "featurized":
+        if observation == "featurized":
             per_player = self.featurizer.featurize(state)
         else:
             per_player = self.featurizer.lossless(state, self.horizon)

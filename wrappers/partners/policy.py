@@ -116,6 +116,8 @@ class PolicyPartner:
         flat = np.asarray(obs, dtype=np.float32).reshape(-1)
         if self.gate is not None:
             flat = np.append(flat, np.float32(self.gate))
+        if len(self.observation_space.shape) > 1:  # a policy of masks or images (a conv net) reads them unflattened
+            flat = flat.reshape(self.observation_space.shape)
         if self.recurrent:
             return self._recurrent_action(flat)
         if self.deterministic:

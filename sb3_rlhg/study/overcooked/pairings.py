@@ -53,7 +53,7 @@ def play_games(
     n_games: int = 100,
     seed: int = 0,
     horizon: int = 400,
-    observation: str = "featurized",
+    observation: str | tuple[str, str] = "featurized",
     counter_goals: bool = False,
     start_positions: tuple[tuple[int, int], ...] | None = None,
 ) -> np.ndarray:
@@ -61,12 +61,14 @@ def play_games(
 
     Game ``g`` resets the players with seeds ``seed + 1000 * g`` and ``+ 1`` (reproducible draws).
 
+    :param observation: what both players see, or each player's (e.g. a lossless-mask agent with a featurized clone)
     :param start_positions: the players' start cells (default: the layout's, as in the human trials)
     :return: ``(n_games,)`` reward per game, 20 a soup
     """
     from wrappers.overcooked.env import OvercookedParallelEnv
 
-    env = OvercookedParallelEnv(layout, horizon=horizon, observation=observation, counter_goals=counter_goals)
+    seen = (observation, observation) if isinstance(observation, str) else tuple(observation)
+    env = OvercookedParallelEnv(layout, horizon=horizon, observation=seen[0], counter_goals=counter_goals)
     options = None if start_positions is None else {"state": start_state(env, start_positions)}
     rewards = np.zeros(n_games)
     for game in range(n_games):
@@ -75,6 +77,8 @@ def play_games(
         obs, infos = env.reset(seed=seed + game, options=options)
         soups = 0
         while env.agents:
+            if seen[1] != seen[0]:  # player 1 sees the other kind of the same state
+                obs = {SEATS[0]: obs[SEATS[0]], SEATS[1]: env.observe(env.state_, seen[1])[SEATS[1]]}
             actions = {seat: int(player(obs[seat], infos[seat])) for seat, player in zip(SEATS, players, strict=True)}
             obs, _, _, _, infos = env.step(actions)
             soups += sum(env.last_events["soup_delivery"])

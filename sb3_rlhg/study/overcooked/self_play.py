@@ -38,13 +38,19 @@ def self_play_hyperparameters(config: pathlib.Path, layout: str) -> tuple[dict, 
     return {key: value for key, value in entry.items() if key not in dropped}, entry["n_envs"]
 
 
-def self_play_games(policy: object, layout: str, games: int, seed: int) -> np.ndarray:
-    """``games`` games of ``policy`` (sampling) with itself; the team's reward per game (20 a soup)."""
+def self_play_games(policy: object, layout: str, games: int, seed: int, observation: str = "featurized") -> np.ndarray:
+    """``games`` games of ``policy`` (sampling, seeing ``observation``) with itself; the team's reward per game (20 a
+    soup)."""
     from sb3_rlhg.study.overcooked.pairings import play_games
     from wrappers.partners.policy import PolicyPartner
 
     players = (PolicyPartner(policy, deterministic=False), PolicyPartner(policy, deterministic=False))
-    return play_games(layout, players, games, seed)
+    return play_games(layout, players, games, seed, observation=observation)
+
+
+def observation(variant: dict | None) -> str:
+    """What a PPO_SP run of ``variant`` sees: ``"featurized"`` (default) or ``"lossless"`` (2019's network)."""
+    return (variant or {}).get("observation", "featurized")
 
 
 def shaping_weight(num_timesteps: int, total_timesteps: int, horizon: float | None) -> float:
@@ -70,6 +76,7 @@ def train_self_play(
     from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import BaseCallback, EveryNTimesteps
 
+    from sb3_rlhg.study.overcooked.network import policy_kwargs
     from wrappers.overcooked.env import OvercookedParallelEnv
     from wrappers.vec import make_vec_env
 
@@ -77,8 +84,10 @@ def train_self_play(
     params, slots = self_play_hyperparameters(config, job.layout)
     params.update((variant or {}).get("params", {}))
     horizon = (variant or {}).get("shaping_horizon", {}).get(job.layout)
-    env_kwargs = {"layout": job.layout, **env_kwargs}
+    seen = observation(variant)
+    env_kwargs = {"layout": job.layout, **env_kwargs, **({"observation": seen} if seen != "featurized" else {})}
     env = make_vec_env(OvercookedParallelEnv, n_envs=slots // 2, seed=job.seed, env_kwargs=env_kwargs)
+    params["policy_kwargs"] = {**params.get("policy_kwargs", {}), **policy_kwargs(seen)}
     model = PPO("MlpPolicy", env, seed=job.seed, device="cpu", verbose=0, **params)
     timesteps, results = [], []
 
@@ -95,7 +104,7 @@ def train_self_play(
     class Evaluate(BaseCallback):
         def _on_step(self) -> bool:
             seed = 50_000 + 1_000 * len(timesteps) + job.seed
-            results.append(self_play_games(model.policy, job.layout, job.eval_episodes, seed) / 20.0)
+            results.append(self_play_games(model.policy, job.layout, job.eval_episodes, seed, seen) / 20.0)
             timesteps.append(model.num_timesteps)
             with open(folder / "train.log", "a") as log:  # the zoo runs' train.log has the same line
                 print(f"Eval num_timesteps={model.num_timesteps}, self-play soups={results[-1].mean():.2f}", file=log)
@@ -148,7 +157,7 @@ def evaluate_self_play(job: TrainJob, out: pathlib.Path) -> dict | None:
         return None
     from stable_baselines3 import PPO
 
-    from sb3_rlhg.study.overcooked.training import RUN_RECORD
+    from sb3_rlhg.study.overcooked.training import RUN_RECORD, VARIANTS
 
     path = job.folder(out) / SELF_PLAY_EVALUATION
     if path.is_file():
@@ -156,7 +165,8 @@ def evaluate_self_play(job: TrainJob, out: pathlib.Path) -> dict | None:
     start = time.time()
     folder = job.folder(out)
     policy = PPO.load(folder / json.loads((folder / RUN_RECORD).read_text())["model"], device="cpu").policy
-    entry: dict = {"rewards": self_play_games(policy, job.layout, job.games, 20_000 + job.seed).tolist()}
+    seen = observation(VARIANTS.get(job.variant))
+    entry: dict = {"rewards": self_play_games(policy, job.layout, job.games, 20_000 + job.seed, seen).tolist()}
     entry["seconds"] = round(time.time() - start, 1)
     write_json_atomic(path, entry)
     return entry

@@ -94,6 +94,12 @@ VARIANTS["settings_2019_best"] = {
     "checkpoint": "best",
     "description": "as settings_2019, scored from 2019's best checkpoint (self-play's mean sparse reward, last 100 games)",
 }
+# and with 2019's network: the conv net on the lossless masks (``network.Conv2019``)
+VARIANTS["settings_2019_conv"] = {
+    **VARIANTS["settings_2019_best"],
+    "observation": "lossless",
+    "description": "as settings_2019_best, with 2019's network: 3 convolutions and 3 dense layers on the lossless masks",
+}
 RUN_RECORD = "run.json"
 EVALUATION = "eval_h_proxy.json"
 
@@ -270,7 +276,9 @@ def extend(job: TrainJob, out: pathlib.Path, steps: int) -> dict:
 def evaluate(job: TrainJob, out: pathlib.Path, folder: pathlib.Path | None = None) -> dict:
     """The trained agent (sampling) with H_proxy (sampling, unblocking when stuck), ``job.games`` games per seat on
     fresh seeds (``10_000 + seed``; seat 1 from ``+ 10**6``), written to ``eval_h_proxy.json``; read if it is there."""
+    from sb3_rlhg.study.overcooked.network import policy_kwargs
     from sb3_rlhg.study.overcooked.pairings import load_clone, play_games
+    from sb3_rlhg.study.overcooked.self_play import observation
     from wrappers.overcooked.partner import ClonePartner
 
     folder = job.folder(out) if folder is None else folder  # an extension's folder (:func:`extend`)
@@ -279,12 +287,14 @@ def evaluate(job: TrainJob, out: pathlib.Path, folder: pathlib.Path | None = Non
         return json.loads(path.read_text())
     start = time.time()
     model = folder / json.loads((folder / RUN_RECORD).read_text())["model"]
-    agent = ClonePartner.load(str(model), deterministic=False)  # 2019's PPO agents sampled and never unblocked
+    seen = observation(VARIANTS.get(job.variant))  # H_proxy sees the features it was cloned on, the agent its own
+    # 2019's PPO agents sampled and never unblocked; a network's classes are passed, not unpickled
+    agent = ClonePartner.load(str(model), policy_kwargs=policy_kwargs(seen) or None, deterministic=False)
     h_proxy = load_clone(job.layout, "h_proxy", stuck_time=3)
     seed = 10_000 + job.seed
     entry = {
-        "seat0": play_games(job.layout, (agent, h_proxy), job.games, seed).tolist(),
-        "seat1": play_games(job.layout, (h_proxy, agent), job.games, seed + 10**6).tolist(),
+        "seat0": play_games(job.layout, (agent, h_proxy), job.games, seed, observation=(seen, "featurized")).tolist(),
+        "seat1": play_games(job.layout, (h_proxy, agent), job.games, seed + 10**6, observation=("featurized", seen)).tolist(),
     }
     entry["seconds"] = round(time.time() - start, 1)
     write_json_atomic(path, entry)
