@@ -66,7 +66,7 @@ def train_self_play(
 ) -> dict | None:
     """Train ``job`` into ``folder`` (``model.zip``, ``evaluations.npz``, ``train.log``), its env ``env_kwargs``,
     evaluated every ``job.eval_freq`` steps by ``job.eval_episodes`` games of self-play. ``variant`` (an entry of
-    :data:`sb3_rlhg.study.overcooked.training.VARIANTS`) overrides hyperparameters (``params``) and anneals the shaped
+    :data:`sb3_rlhg.study.overcooked.recipes.VARIANTS`) overrides hyperparameters (``params``) and anneals the shaped
     reward (``shaping_horizon``), set at the start of every rollout. 2019's best checkpoint is kept beside the final
     model (:data:`BEST_MODEL`, absent if no update passed the threshold).
 
@@ -157,7 +157,7 @@ def evaluate_self_play(job: TrainJob, out: pathlib.Path) -> dict | None:
         return None
     from stable_baselines3 import PPO
 
-    from sb3_rlhg.study.overcooked.training import RUN_RECORD, VARIANTS
+    from sb3_rlhg.study.overcooked.recipes import RUN_RECORD, VARIANTS
 
     path = job.folder(out) / SELF_PLAY_EVALUATION
     if path.is_file():
