@@ -92,7 +92,8 @@ Read in human_aware_rl (master: `ppo/ppo.py`'s defaults, `experiments/ppo_{bc,sp
    and 3 hidden layers of 64 (`NETWORK_TYPE="conv_and_mlp"`). Ours see the 96 features through SB3's 64-64 MLP,
    the clones' observation, so that PPO_BC can start from the BC clone; those features do not see objects on
    counters (`counter_goals=False`). On random0 (forced_coordination) every onion and dish goes to the other cook
-   over a counter.
+   over a counter. PPO_SP with 2019's network (`settings_2019_conv`) is measured on cramped_room ("Where a PPO cell
+   misses" below).
 3. **Start: from the BC clone** (PPO_BC and PPO_Hp; 2019 trained from scratch). PPO_SP starts from scratch.
 4. **Steps: far fewer.** Ours: PPO_BC and PPO_Hp 600k samples per run (seed 0 of PPO_BC continued on some
    layouts: the pi_0 table), PPO_SP 3M samples (at 600k its self-play curve still climbed on every layout). 2019's
@@ -105,8 +106,9 @@ Read in human_aware_rl (master: `ppo/ppo.py`'s defaults, `experiments/ppo_{bc,sp
    (`zoo_configs/overcooked/ppo.yml`): learning rate 3e-4, constant; 3,200 samples per update (8 envs of 400 steps),
    4 epochs of 800; entropy 0.01; clip 0.2; gradient norm 0.5; lambda 0.95; the shaped reward kept at weight 1; BC
    throughout.
-6. **Which checkpoint.** 2019 scored the best checkpoint of each run, by its training partner's reward during
-   training (`best=True` in `run_all_ppo_bc_experiments`); ours is the final one.
+6. **Which checkpoint.** 2019 scored the best checkpoint of each run, by the team's sparse reward in training
+   (`best=True` in `run_all_ppo_{bc,sp}_experiments`); ours is the final one. PPO_SP runs keep 2019's best
+   checkpoint too, and `settings_2019_best` scores it ("Where a PPO cell misses" below).
 7. **The same:** the scoring (100 games per seat with H_proxy, both sampling, H_proxy unblocking when stuck, 400
    steps), the dynamics, the clones' training data.
 
@@ -171,9 +173,56 @@ Read in human_aware_rl (master: `ppo/ppo.py`'s defaults, `experiments/ppo_{bc,sp
     settings_2019 runs lay at 1.35x and 0.37x: on random0 the shaping annealed over 2019's 2.5M game steps no longer
     collapses self-play (2.11x 2019's SP+SP). coordination_ring gains nothing from the steps (0.87x at 3M over two
     seeds, 0.81x here). random3's run came out exactly as on 2026-12-22 (24.2 / 24.8, SP+SP 167.0) on the other
-    machine, in 1,553 s against 7,526 s. What stays different from 2019 is the network (MLP on 96 features, not the
-    conv net on the lossless masks) and the checkpoint (final, not the best by the training reward); neither is
-    measured here.
+    machine, in 1,553 s against 7,526 s. What stayed different from 2019 is the network (MLP on 96 features, not the
+    conv net on the lossless masks) and the checkpoint (final, not the best by the training reward): both are
+    measured in the next item.
+  - **2019's checkpoint and 2019's network** (2026-12-24). 2019 scored each PPO_SP run's best checkpoint
+    (`best=True`): their baselines fork (micahcarroll/baselines, `ppo2/ppo2.py`) saved the model after an update
+    whenever the team's mean sparse reward over the last 100 training games beat every earlier value and 50
+    (`SAVE_BEST_THRESH`). Self-play training now keeps that checkpoint beside the final model (`best_model.zip`,
+    `sb3_rlhg/study/overcooked/self_play.py`); the variant `settings_2019_best` scores it. Keeping it changes no bit
+    of training: the final models of these runs are bit for bit those of the `settings_2019` runs above (checked on
+    every layout). `settings_2019_conv` also swaps the network for 2019's (`network.Conv2019`: a 5x5 and two 3x3
+    convolutions of 25 filters, three dense layers of 64, leaky ReLU 0.2, on the lossless masks; H_proxy keeps
+    seeing its features), and is scored from its best checkpoint too. The same commands as the item above with
+    `--train-variant settings_2019_best` (or `settings_2019_conv`), scored into `runs/sp_2019_best.json`; cells in
+    `results/overcooked_benchmark_sp_2019_steps.json`. Seed 0 of every layout and seed 1 of
+    asymmetric_advantages and cramped_room, the conv net on cramped_room only; two or three runs at a time, one
+    torch thread each, load average 2-3.
+
+    | layout | agent | best at (samples, per seed) | seat0/seat1 | mean of seats | ratio | within 20 % | final's | SP+SP |
+    |---|---|---|---|---|---|---|---|---|
+    | cramped_room | MLP | 9.2M, 7.7M | 141.6/145.2 | 143.4 [136.6, 149.5] | 1.38 [1.26, 1.51] | above | 1.29 | 1.29 |
+    | cramped_room | conv | 6.9M | 88.6/83.4 | 86.0 [80.8, 91.2] | 0.83 [0.75, 0.91] | yes | 1.04 | 1.22 |
+    | asymmetric_advantages | MLP | 1.5M, 2.8M | 29.5/107.8 | 68.7 [60.4, 77.6] | 0.98 [0.72, 1.45] | yes | 1.00 | 2.87 |
+    | coordination_ring | MLP | 3.9M | 78.4/74.6 | 76.5 [73.2, 79.9] | 1.10 [0.89, 1.42] | yes | 0.81 | 1.14 |
+    | random0 | MLP | 13.4M | 43.2/34.8 | 39.0 [34.8, 43.4] | 1.28 [0.95, 1.88] | above | 1.31 | 2.09 |
+    | random3 | MLP | 14.6M | 20.8/25.0 | 22.9 [20.4, 25.4] | 0.73 [0.62, 0.85] | below | 0.78 | 1.34 |
+
+    Ratios to 2019's cells (95 % CI: seeds, then games, and 2019's seeds). "final's" is the ratio of the same
+    run's last model on the same games (for the MLP, the `settings_2019` cell above, seed for seed; for the conv
+    net, scored the same way by hand: 108.4 / 107.4); "SP+SP" is the scored agent with itself against 2019's SP+SP.
+
+    What the checkpoint did. Where self-play's reward saturates (24 soups a game on asymmetric_advantages, 11 on
+    coordination_ring, both from early on), the rule keeps the first update at that maximum: 1.5M-3.9M samples of
+    runs of 14M-20M. On coordination_ring that early agent fits H_proxy better (76.5 against the final model's
+    56.5); on asymmetric_advantages the two seeds move in opposite directions (73.0 / 64.3 against 64.2 / 76.9).
+    On the other layouts self-play still crept up late, the best update came at 7.7M-14.6M, and its score is the
+    final's within the games' noise (random0 39.0 / 40.1, random3 22.9 / 24.5, cramped_room 143.4 / 134.7 over two
+    seeds). With 2019's checkpoint and our network the count stays at 2 of 5 within 20 % (asymmetric_advantages,
+    coordination_ring); cramped_room and random0 stay above 2019's, random3 below.
+
+    What the network did, on cramped_room (seed 0): the conv net plays with itself nearly as well as the MLP (241.8
+    against 258.2, both over 2019's 198.8) but fits H_proxy far less well: 107.9 at its final model and 86.0 at its
+    best checkpoint (6.9M), against the same seed's MLP at 128.3 (final) and 138.9 (best). Both conv figures are
+    within 20 % of 2019's 104.0: on cramped_room the overshoot is the network. A guess, not measured: the features
+    name the nearest onion, pot and dish for each cook, so an agent trained on them reacts to where H_proxy is and
+    what it holds, where the masks let self-play learn its partner's habits. The conv net costs about 2.4x the
+    MLP's time per sample on this machine (12M samples in 4,111 s, 2.9k samples/s, beside two MLP runs at 7.1k
+    samples/s, load average 3 on 2 cores); at 2019's steps the other four layouts would take about 1.5-2.5 hours a
+    run (estimated from that rate; the larger grids cost more per sample). Those runs are the next measurement:
+    they would make the table's PPO_SP 2019's whole protocol (its settings, steps, network and checkpoint) on
+    every layout, one decision for all five, not a choice by the H_proxy score.
   - The recipe is kept. Taking `settings_2019` would be one decision for all five layouts, from 2019's code; never a
     choice per layout by the H_proxy score, which would tune on the partner that scores it.
 """
