@@ -3,12 +3,13 @@
 A :class:`TrainJob` is one zoo CLI run of PPO on one layout and seed (``zoo_configs/overcooked/ppo.yml``: one agent
 for both seats, the seats swapping cooks at random each episode; the actor starts from the layout's BC clone), with
 periodic evaluations for the plateau criterion of ``scripts/pretrain_pi0.py`` (:func:`sb3_rlhg.study.pretrain.plateau`).
-Methods (:data:`METHODS`): ``ppo_bc`` (the partner is BC, cloned from the train trials), ``ppo_hp`` (the partner is
-H_proxy itself, cloned from the test trials: 2019's ceiling) and ``ppo_sp`` (self-play: both seats are the learner,
-through this project's SuperSuit path, :func:`wrappers.vec.make_vec_env`; from scratch, as 2019; the same
-hyperparameters, its 8 slots being 4 games of 2 seats; its curve is self-play's soups, 16 games per evaluation).
-:func:`evaluate` plays the final agent, sampling, with H_proxy (sampling, unblocking when stuck): ``games`` games with
-the agent as player 0, as many as player 1.
+Methods (:data:`~sb3_rlhg.study.overcooked.recipes.METHODS`): ``ppo_bc`` (the partner is BC, cloned from the train
+trials), ``ppo_hp`` (the partner is H_proxy itself, cloned from the test trials: 2019's ceiling) and ``ppo_sp``
+(self-play: both seats are the learner, through this project's SuperSuit path, :func:`wrappers.vec.make_vec_env`; from
+scratch, as 2019; the same hyperparameters, its 8 slots being 4 games of 2 seats; its curve is self-play's soups, 16
+games per evaluation). :func:`evaluate` plays the final agent (or a ``checkpoint: best`` variant's best checkpoint),
+sampling, with H_proxy (sampling, unblocking when stuck): ``games`` games with the agent as player 0, as many as
+player 1.
 
 A finished run folder holds ``run.json`` (the job, the command, the wall time, the machine, the curve and its
 plateau check) and ``eval_h_proxy.json``; a killed run is started again, finished ones are kept.
@@ -34,6 +35,7 @@ from sb3_rlhg.study.overcooked.self_play import (
     BEST_THRESHOLD,
     SELF_PLAY_EVALUATION,
     evaluate_self_play,
+    observation,
     self_play_cell_name,
     train_self_play,
 )
@@ -44,14 +46,14 @@ from sb3_rlhg.study.runs import ROOT, run_logged, zoo_outputs
 class TrainJob:
     """One PPO run of the benchmark.
 
-    :param method: a key of :data:`METHODS`
+    :param method: a key of :data:`~sb3_rlhg.study.overcooked.recipes.METHODS`
     :param layout: the layout, as the env ids name it
     :param seed: the training seed
     :param steps: training steps (over all envs)
     :param eval_freq: steps between the evaluations of the plateau curve (over all envs)
     :param eval_episodes: episodes per evaluation (with the training partner, sampling)
     :param games: games per seat with H_proxy for the table
-    :param variant: a key of :data:`VARIANTS`, or ``""`` (the benchmark's own recipe)
+    :param variant: a key of :data:`~sb3_rlhg.study.overcooked.recipes.VARIANTS`, or ``""`` (the benchmark's own recipe)
     """
 
     method: str
@@ -214,7 +216,6 @@ def evaluate(job: TrainJob, out: pathlib.Path, folder: pathlib.Path | None = Non
     fresh seeds (``10_000 + seed``; seat 1 from ``+ 10**6``), written to ``eval_h_proxy.json``; read if it is there."""
     from sb3_rlhg.study.overcooked.network import policy_kwargs
     from sb3_rlhg.study.overcooked.pairings import load_clone, play_games
-    from sb3_rlhg.study.overcooked.self_play import observation
     from wrappers.overcooked.partner import ClonePartner
 
     folder = job.folder(out) if folder is None else folder  # an extension's folder (:func:`extend`)
