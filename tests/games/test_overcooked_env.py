@@ -209,6 +209,11 @@ def test_bad_settings_are_named():
         OvercookedParallelEnv("kitchen")
     with pytest.raises(ValueError, match=r"Unknown Overcooked observation 'pixels'.*featurized"):
         OvercookedGame("cramped_room", observation="pixels")
+    env = OvercookedParallelEnv("cramped_room")
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=r"Unknown Overcooked observation 'pixels'.*lossless"):
+        env.observe(env.state_, "pixels")
+    assert env.observe(env.state_, "lossless")["player_0"].shape == (5, 4, 26)
     with pytest.raises(ValueError, match=r"no scripted 'novice' partner.*'random'"):
         gym.make("rlhg/Overcooked-cramped_room-v0", partner="novice")
     with pytest.raises(ValueError, match=r"Unknown human seat 'player_2'.*player_0"):

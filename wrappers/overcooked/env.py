@@ -345,8 +345,9 @@ class OvercookedParallelEnv(ParallelEnv):
     def observe(self, state: Any, observation: str | None = None) -> dict[str, np.ndarray]:
         """Both seats' observations of ``state`` (an ``OvercookedState``): the env's kind, or ``observation``'s
         (``"featurized"`` or ``"lossless"``: what a player that sees the other kind is given)."""
-        observation = self.observation if observation is None else observation
-        if observation not in OBSERVATIONS:
+        if observation is None:  # every step's case: the kind the constructor checked
+            observation = self.observation
+        elif observation not in OBSERVATIONS:
             raise ValueError(f"Unknown Overcooked observation {observation!r}: expected one of {list(OBSERVATIONS)}")
         if self.featurizer.mdp is not self.mdp or self.featurizer.distances is not self.distances:
             # the MDP or planner was replaced after construction: tables of the old one would be wrong in silence
