@@ -96,6 +96,44 @@ def test_the_best_checkpoint_is_the_update_with_self_plays_highest_sparse_reward
     assert PPO.load(settings.folder(tmp_path) / "model.zip").num_timesteps == 3200
 
 
+def test_a_killed_self_play_run_resumes_from_its_last_resume_file_to_the_model_it_would_have_had(tmp_path, monkeypatch):
+    import torch as th
+    from stable_baselines3 import PPO
+
+    from sb3_rlhg.study.overcooked import self_play
+
+    monkeypatch.setattr(self_play, "BEST_THRESHOLD", -1.0)  # a tiny run cooks nothing: every first value is a best
+    monkeypatch.setattr(self_play, "RESUME_FREQ", 3200)  # at the start of every rollout but the first
+    # three rollouts, evaluated in the middle of each (the evaluations draw from torch's generator too)
+    job = TrainJob("ppo_sp", "random0", 0, variant="settings_2019_best", **{**TINY, "steps": 9600, "eval_freq": 1600})
+    whole = training.train(job, tmp_path / "whole")
+    assert "resumed" not in whole and not (job.folder(tmp_path / "whole") / self_play.RESUME).exists()
+
+    written, write = [], self_play.write_resume
+
+    def killed_after_the_second(path, model, state):
+        write(path, model, state)
+        written.append(model.num_timesteps)
+        if len(written) == 2:
+            raise KeyboardInterrupt("killed")
+
+    monkeypatch.setattr(self_play, "write_resume", killed_after_the_second)
+    with pytest.raises(KeyboardInterrupt):
+        training.train(job, tmp_path / "killed")
+    folder = job.folder(tmp_path / "killed")
+    assert written == [3200, 6400] and not (folder / training.RUN_RECORD).exists()
+    assert not self_play.resumable(dataclasses.replace(job, steps=12800), folder)  # another run's half is not resumed
+    monkeypatch.setattr(self_play, "write_resume", write)
+    record = training.train(job, tmp_path / "killed")
+    assert record["resumed"]["timesteps"] == 6400 and record["resumed"]["seconds"] > 0
+    assert "Resumed num_timesteps=6400" in (folder / "train.log").read_text()
+    assert not (folder / self_play.RESUME).exists()
+    assert record["best"] == whole["best"] and record["curve"] == whole["curve"]
+    for name in ("model.zip", self_play.BEST_MODEL):
+        resumed, uninterrupted = (PPO.load(f / name).policy.state_dict() for f in (folder, job.folder(tmp_path / "whole")))
+        assert all(th.equal(resumed[key], uninterrupted[key]) for key in uninterrupted), name
+
+
 def test_2019s_network_reads_the_lossless_masks_and_plays_with_a_clone_that_reads_features(tmp_path, monkeypatch):
     from gymnasium import spaces
     from stable_baselines3 import PPO

@@ -1,18 +1,28 @@
 """PPO_SP of the Overcooked benchmark: SB3's PPO in self-play, both seats the learner, through this project's SuperSuit
 path (:func:`wrappers.vec.make_vec_env`: one slot per seat and game, the parameters shared), from scratch as Carroll
-et al. 2019 trained it, with the zoo entry's hyperparameters; its curve is self-play's soups."""
+et al. 2019 trained it, with the zoo entry's hyperparameters; its curve is self-play's soups.
+
+A run writes :data:`RESUME` every :data:`RESUME_FREQ` samples, at the start of a rollout when every game is at its
+start: the model with its optimizer, the evaluations so far, the best checkpoint's window and the random generators'
+states. A killed run resumes from it and ends with the model the run would have had uninterrupted (the game is
+deterministic, so fresh envs at their start are the envs the run had).
+"""
 
 from __future__ import annotations
 
+import dataclasses
+import io
 import json
 import pathlib
+import random
 import time
+import zipfile
 from collections import deque
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from sb3_rlhg.files import save_model_atomic, write_json_atomic
+from sb3_rlhg.files import atomic_open, save_model_atomic, write_json_atomic
 
 if TYPE_CHECKING:
     from sb3_rlhg.study.overcooked.training import TrainJob
@@ -26,6 +36,10 @@ SELF_PLAY_EVALUATION = "eval_self_play.json"
 BEST_MODEL = "best_model.zip"
 BEST_EPISODES = 100
 BEST_THRESHOLD = 50.0
+#: what a killed run resumes from (a zip of ``model.zip`` and ``state.json``), removed when the run is recorded
+RESUME = "resume.zip"
+#: samples between two writes of :data:`RESUME` (a few minutes of self-play here; one write is a fraction of a second)
+RESUME_FREQ = 500_000
 
 
 def self_play_hyperparameters(config: pathlib.Path, layout: str) -> tuple[dict, int]:
@@ -61,16 +75,63 @@ def shaping_weight(num_timesteps: int, total_timesteps: int, horizon: float | No
     return max(0.0, 1.0 - num_timesteps / (horizon * total_timesteps))
 
 
+def random_state() -> dict:
+    """The states of torch's, NumPy's and Python's global generators (all SB3 draws from), as JSON can hold them."""
+    import torch as th
+
+    name, keys, position, has_gauss, gauss = np.random.get_state()
+    version, internal, gauss_next = random.getstate()
+    return {
+        "torch": th.get_rng_state().tolist(),
+        "numpy": [name, keys.tolist(), position, has_gauss, gauss],
+        "python": [version, list(internal), gauss_next],
+    }
+
+
+def set_random_state(state: dict) -> None:
+    """Put the global generators back where :func:`random_state` found them."""
+    import torch as th
+
+    th.set_rng_state(th.tensor(state["torch"], dtype=th.uint8))
+    name, keys, position, has_gauss, gauss = state["numpy"]
+    np.random.set_state((name, np.array(keys, dtype=np.uint32), position, has_gauss, gauss))
+    version, internal, gauss_next = state["python"]
+    random.setstate((version, tuple(internal), gauss_next))
+
+
+def write_resume(path: pathlib.Path, model: object, state: dict) -> None:
+    """``model`` (with its optimizer's state) and ``state`` in one zip, atomically: a crash leaves the last one whole."""
+    saved = io.BytesIO()
+    model.save(saved)
+    with atomic_open(path, "wb") as file, zipfile.ZipFile(file, "w") as archive:
+        archive.writestr("model.zip", saved.getvalue())
+        archive.writestr("state.json", json.dumps(state))
+
+
+def read_resume(path: pathlib.Path) -> tuple[dict, bytes]:
+    """:func:`write_resume`'s state and model zip."""
+    with zipfile.ZipFile(path) as archive:
+        return json.loads(archive.read("state.json")), archive.read("model.zip")
+
+
+def resumable(job: TrainJob, folder: pathlib.Path) -> bool:
+    """Whether ``folder`` holds a killed run of ``job`` to resume (a half run of other settings is not)."""
+    path = folder / RESUME
+    return job.method == "ppo_sp" and path.is_file() and read_resume(path)[0]["job"] == dataclasses.asdict(job)
+
+
 def train_self_play(
     job: TrainJob, folder: pathlib.Path, config: pathlib.Path, env_kwargs: dict, variant: dict | None = None
-) -> dict | None:
+) -> dict:
     """Train ``job`` into ``folder`` (``model.zip``, ``evaluations.npz``, ``train.log``), its env ``env_kwargs``,
     evaluated every ``job.eval_freq`` steps by ``job.eval_episodes`` games of self-play. ``variant`` (an entry of
     :data:`sb3_rlhg.study.overcooked.recipes.VARIANTS`) overrides hyperparameters (``params``) and anneals the shaped
     reward (``shaping_horizon``), set at the start of every rollout. 2019's best checkpoint is kept beside the final
-    model (:data:`BEST_MODEL`, absent if no update passed the threshold).
+    model (:data:`BEST_MODEL`, absent if no update passed the threshold). A killed run of ``job`` resumes from its
+    :data:`RESUME` (:func:`resumable`).
 
-    :return: the best checkpoint's update: ``{"timesteps", "team_sparse_reward"}`` (None if none was saved)
+    :return: ``"best"``: the best checkpoint's update, ``{"timesteps", "team_sparse_reward"}`` (None if none was
+        saved); ``"resumed"``: None, or the samples and the wall seconds of the killed run it resumed
     """
     import torch as th
     from stable_baselines3 import PPO
@@ -88,8 +149,18 @@ def train_self_play(
     env_kwargs = {"layout": job.layout, **env_kwargs, **({"observation": seen} if seen != "featurized" else {})}
     env = make_vec_env(OvercookedParallelEnv, n_envs=slots // 2, seed=job.seed, env_kwargs=env_kwargs)
     params["policy_kwargs"] = {**params.get("policy_kwargs", {}), **policy_kwargs(seen)}
-    model = PPO("MlpPolicy", env, seed=job.seed, device="cpu", verbose=0, **params)
-    timesteps, results = [], []
+    start, resumed = time.time(), None
+    if resumable(job, folder):
+        state, saved = read_resume(folder / RESUME)
+        model = PPO.load(io.BytesIO(saved), env=env, device="cpu")
+        set_random_state(state["random"])  # after load, which seeds them again
+        resumed = {"timesteps": model.num_timesteps, "seconds": state["seconds"]}
+        with open(folder / "train.log", "a") as log:
+            print(f"Resumed num_timesteps={model.num_timesteps} from {RESUME}", file=log)
+    else:
+        model = PPO("MlpPolicy", env, seed=job.seed, device="cpu", verbose=0, **params)
+        state = {"timesteps": [], "results": [], "episodes": [], "best": None}
+    timesteps, results = list(state["timesteps"]), [np.array(result) for result in state["results"]]
 
     class AnnealShaping(BaseCallback):
         def _on_rollout_start(self) -> None:  # a rollout (n_steps 400) is one episode of every game
@@ -115,8 +186,9 @@ def train_self_play(
         def __init__(self) -> None:
             super().__init__()
             self.running: np.ndarray | None = None  # each slot's sparse reward in its current episode
-            self.episodes: deque[float] = deque(maxlen=2 * BEST_EPISODES)  # a slot is a seat: two make a game
-            self.best: dict | None = None
+            # a slot is a seat: two make a game
+            self.episodes: deque[float] = deque(state["episodes"], maxlen=2 * BEST_EPISODES)
+            self.best: dict | None = state["best"]
 
         def _on_step(self) -> bool:
             sparse = np.array([info["sparse_reward"] for info in self.locals["infos"]])
@@ -140,14 +212,42 @@ def train_self_play(
         def _on_training_end(self) -> None:  # and the last one's
             self._after_update()
 
+    class Resume(BaseCallback):
+        def __init__(self) -> None:
+            super().__init__()
+            self.last = model.num_timesteps
+
+        def _on_rollout_start(self) -> None:  # after the update (and the best checkpoint's check) before
+            if model.num_timesteps - self.last < RESUME_FREQ or not model._last_episode_starts.all():
+                return
+            self.last = model.num_timesteps
+            earlier = resumed["seconds"] if resumed else 0.0
+            write_resume(
+                folder / RESUME,
+                model,
+                {
+                    "job": dataclasses.asdict(job),
+                    "seconds": earlier + time.time() - start,
+                    "timesteps": timesteps,
+                    "results": [result.tolist() for result in results],
+                    "episodes": list(keep_best.episodes),
+                    "best": keep_best.best,
+                    "random": random_state(),
+                },
+            )
+
+        def _on_step(self) -> bool:
+            return True
+
     keep_best = KeepBest()
-    callbacks = [EveryNTimesteps(job.eval_freq, Evaluate()), keep_best]
-    callbacks += [AnnealShaping()] if horizon is not None else []
-    model.learn(job.steps, callback=callbacks)
-    model.save(folder / "model.zip")
+    evaluate = EveryNTimesteps(job.eval_freq, Evaluate())
+    evaluate.last_time_trigger = timesteps[-1] if timesteps else 0
+    callbacks = [evaluate, keep_best, *([AnnealShaping()] if horizon is not None else []), Resume()]
+    model.learn(job.steps - model.num_timesteps, callback=callbacks, reset_num_timesteps=resumed is None)
+    save_model_atomic(model, folder / "model.zip")
     np.savez(folder / "evaluations.npz", timesteps=np.array(timesteps), results=np.array(results))
     env.close()
-    return keep_best.best
+    return {"best": keep_best.best, "resumed": resumed}
 
 
 def evaluate_self_play(job: TrainJob, out: pathlib.Path) -> dict | None:

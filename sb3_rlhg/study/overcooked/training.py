@@ -12,7 +12,8 @@ sampling, with H_proxy (sampling, unblocking when stuck): ``games`` games with t
 player 1.
 
 A finished run folder holds ``run.json`` (the job, the command, the wall time, the machine, the curve and its
-plateau check) and ``eval_h_proxy.json``; a killed run is started again, finished ones are kept.
+plateau check) and ``eval_h_proxy.json``; finished runs are kept, a killed self-play run resumes from its last resume
+file (:data:`~sb3_rlhg.study.overcooked.self_play.RESUME`), a killed zoo run is started again.
 """
 
 from __future__ import annotations
@@ -33,9 +34,11 @@ from sb3_rlhg.study.overcooked.recipes import CONFIG, EVALUATION, METHODS, RUN_R
 from sb3_rlhg.study.overcooked.self_play import (
     BEST_MODEL,
     BEST_THRESHOLD,
+    RESUME,
     SELF_PLAY_EVALUATION,
     evaluate_self_play,
     observation,
+    resumable,
     self_play_cell_name,
     train_self_play,
 )
@@ -137,22 +140,27 @@ def train(job: TrainJob, out: pathlib.Path) -> dict:
                 "give the benchmark another --train-out, or move that folder away"
             )
         return record
-    if folder.exists():  # killed half-way: start again from nothing
+    if folder.exists() and not resumable(job, folder):  # killed half-way with nothing to resume: start again
         shutil.rmtree(folder)
-    folder.mkdir(parents=True)
-    start = time.time()
+    folder.mkdir(parents=True, exist_ok=True)
+    start, earlier = time.time(), 0.0
     if job.method == "ppo_sp":
         cmd = None
         print(f"[{time.strftime('%H:%M:%S')}] {job.method} {job.layout} seed {job.seed}: self-play", flush=True)
-        best = train_self_play(job, folder, CONFIG, METHODS["ppo_sp"]["env_kwargs"], VARIANTS.get(job.variant))
+        trained = train_self_play(job, folder, CONFIG, METHODS["ppo_sp"]["env_kwargs"], VARIANTS.get(job.variant))
+        best, resumed = trained["best"], trained["resumed"]
+        earlier = resumed["seconds"] if resumed else 0.0
     else:
         cmd = job.zoo_command(out)
         print(f"[{time.strftime('%H:%M:%S')}] {job.method} {job.layout} seed {job.seed}: {' '.join(cmd[1:])}", flush=True)
         run_logged(cmd, folder)
-    record = {"job": dataclasses.asdict(job), "command": cmd, "seconds": round(time.time() - start), "machine": machine()}
+    seconds = round(earlier + time.time() - start)  # a resumed run's: the killed run's up to its resume file, and this
+    record = {"job": dataclasses.asdict(job), "command": cmd, "seconds": seconds, "machine": machine()}
     record.update(model=str(model_path(job, out).relative_to(folder)), curve=curve(job, out))
     if job.method == "ppo_sp":
         record["best"] = best
+        if resumed:
+            record["resumed"] = resumed
         if VARIANTS.get(job.variant, {}).get("checkpoint") == "best":
             if best is None:
                 raise RuntimeError(
@@ -161,6 +169,7 @@ def train(job: TrainJob, out: pathlib.Path) -> dict:
                 )
             record["model"] = BEST_MODEL
     write_json_atomic(folder / RUN_RECORD, record)
+    (folder / RESUME).unlink(missing_ok=True)
     return record
 
 
