@@ -96,7 +96,10 @@ def test_the_best_checkpoint_is_the_update_with_self_plays_highest_sparse_reward
     assert PPO.load(settings.folder(tmp_path) / "model.zip").num_timesteps == 3200
 
 
-def test_a_killed_self_play_run_resumes_from_its_last_resume_file_to_the_model_it_would_have_had(tmp_path, monkeypatch):
+@pytest.mark.parametrize("variant", ["settings_2019_best", "settings_2019_conv"])
+def test_a_killed_self_play_run_resumes_from_its_last_resume_file_to_the_model_it_would_have_had(
+    variant, tmp_path, monkeypatch
+):
     import torch as th
     from stable_baselines3 import PPO
 
@@ -105,7 +108,7 @@ def test_a_killed_self_play_run_resumes_from_its_last_resume_file_to_the_model_i
     monkeypatch.setattr(self_play, "BEST_THRESHOLD", -1.0)  # a tiny run cooks nothing: every first value is a best
     monkeypatch.setattr(self_play, "RESUME_FREQ", 3200)  # at the start of every rollout but the first
     # three rollouts, evaluated in the middle of each (the evaluations draw from torch's generator too)
-    job = TrainJob("ppo_sp", "random0", 0, variant="settings_2019_best", **{**TINY, "steps": 9600, "eval_freq": 1600})
+    job = TrainJob("ppo_sp", "random0", 0, variant=variant, **{**TINY, "steps": 9600, "eval_freq": 1600})
     whole = training.train(job, tmp_path / "whole")
     assert "resumed" not in whole and not (job.folder(tmp_path / "whole") / self_play.RESUME).exists()
 
