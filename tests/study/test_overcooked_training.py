@@ -75,9 +75,13 @@ def test_the_best_checkpoint_is_the_update_with_self_plays_highest_sparse_reward
 
     monkeypatch.setattr(self_play, "BEST_THRESHOLD", -1.0)  # a tiny run cooks nothing: every first value is a best
     saves, save = [], self_play.save_model_atomic
-    monkeypatch.setattr(
-        self_play, "save_model_atomic", lambda model, path: saves.append(model.num_timesteps) or save(model, path)
-    )
+
+    def noted(model, path):  # the best checkpoint's saves (the final model is saved the same way)
+        if path.name == self_play.BEST_MODEL:
+            saves.append(model.num_timesteps)
+        return save(model, path)
+
+    monkeypatch.setattr(self_play, "save_model_atomic", noted)
     job = TrainJob("ppo_sp", "random0", 0, variant="settings_2019_best", **{**TINY, "steps": 9600})
     record = training.train(job, tmp_path)
     assert record["model"] == self_play.BEST_MODEL and record["best"]["timesteps"] == saves[-1]
