@@ -3,6 +3,7 @@ collected into the table's cells, resumed without retraining, and committed as a
 
 import dataclasses
 import json
+import pathlib
 
 import numpy as np
 import pytest
@@ -88,8 +89,22 @@ def test_the_best_checkpoint_is_the_update_with_self_plays_highest_sparse_reward
     # checked after each update (3,200 samples), saved when it beat every value before (the first one always does)
     assert saves[0] == 3200 and saves == sorted(set(saves)) and set(saves) <= {3200, 6400, 9600}
     assert PPO.load(job.folder(tmp_path) / self_play.BEST_MODEL).num_timesteps == saves[-1]
-    training.evaluate(job, tmp_path)  # the table's games are the best checkpoint's, and so are self-play's
+    from wrappers.overcooked.partner import ClonePartner
+
+    loaded, load = [], ClonePartner.load.__func__
+    monkeypatch.setattr(
+        ClonePartner, "load", classmethod(lambda cls, path, **kw: loaded.append(path) or load(cls, path, **kw))
+    )
+    assert not training.finished(job, tmp_path)
+    training.run_job(job, tmp_path)  # the table's games are the best checkpoint's, and so are self-play's
     assert self_play.evaluate_self_play(job, tmp_path)["rewards"] is not None
+    # and the final model plays the same games beside it, as a cell of its own
+    agents = [pathlib.Path(path).name for path in loaded if pathlib.Path(path).parent == job.folder(tmp_path)]
+    assert agents == [self_play.BEST_MODEL, "model.zip"]  # (H_proxy is loaded the same way)
+    assert training.finished(job, tmp_path) and (job.folder(tmp_path) / training.FINAL_EVALUATION).is_file()
+    cells = training.collect([job], tmp_path)[0]["random0"]
+    assert {"ppo_sp_settings_2019_best+h_proxy", "ppo_sp_settings_2019_best_final+h_proxy"} <= set(cells)
+    assert training.base_pairing("ppo_sp_settings_2019_best_final+h_proxy") == "ppo_sp+h_proxy"
 
     monkeypatch.undo()
     real = TrainJob("ppo_sp", "random0", 1, variant="settings_2019_best", **{**TINY, "steps": 3200})

@@ -70,3 +70,5 @@ VARIANTS["settings_2019_conv"] = {
 }
 RUN_RECORD = "run.json"
 EVALUATION = "eval_h_proxy.json"
+#: a ``checkpoint: best`` run's final model with H_proxy, on the same games (what the best checkpoint changed)
+FINAL_EVALUATION = "eval_h_proxy_final.json"

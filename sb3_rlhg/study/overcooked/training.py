@@ -30,7 +30,7 @@ import numpy as np
 
 from sb3_rlhg.files import write_json_atomic
 from sb3_rlhg.study.machine import machine
-from sb3_rlhg.study.overcooked.recipes import CONFIG, EVALUATION, METHODS, RUN_RECORD, VARIANTS
+from sb3_rlhg.study.overcooked.recipes import CONFIG, EVALUATION, FINAL_EVALUATION, METHODS, RUN_RECORD, VARIANTS
 from sb3_rlhg.study.overcooked.self_play import (
     BEST_MODEL,
     BEST_THRESHOLD,
@@ -161,7 +161,7 @@ def train(job: TrainJob, out: pathlib.Path) -> dict:
         record["best"] = best
         if resumed:
             record["resumed"] = resumed
-        if VARIANTS.get(job.variant, {}).get("checkpoint") == "best":
+        if best_checkpoint(job):
             if best is None:
                 raise RuntimeError(
                     f"{folder}: no update of self-play passed 2019's threshold for a best checkpoint ({BEST_THRESHOLD} "
@@ -220,19 +220,20 @@ def extend(job: TrainJob, out: pathlib.Path, steps: int) -> dict:
     return record
 
 
-def evaluate(job: TrainJob, out: pathlib.Path, folder: pathlib.Path | None = None) -> dict:
+def evaluate(job: TrainJob, out: pathlib.Path, folder: pathlib.Path | None = None, final: bool = False) -> dict:
     """The trained agent (sampling) with H_proxy (sampling, unblocking when stuck), ``job.games`` games per seat on
-    fresh seeds (``10_000 + seed``; seat 1 from ``+ 10**6``), written to ``eval_h_proxy.json``; read if it is there."""
+    fresh seeds (``10_000 + seed``; seat 1 from ``+ 10**6``), written to ``eval_h_proxy.json``; read if it is there.
+    ``final``: a best-checkpoint run's final model instead, on the same games, into ``eval_h_proxy_final.json``."""
     from sb3_rlhg.study.overcooked.network import policy_kwargs
     from sb3_rlhg.study.overcooked.pairings import load_clone, play_games
     from wrappers.overcooked.partner import ClonePartner
 
     folder = job.folder(out) if folder is None else folder  # an extension's folder (:func:`extend`)
-    path = folder / EVALUATION
+    path = folder / (FINAL_EVALUATION if final else EVALUATION)
     if path.is_file():
         return json.loads(path.read_text())
     start = time.time()
-    model = folder / json.loads((folder / RUN_RECORD).read_text())["model"]
+    model = folder / ("model.zip" if final else json.loads((folder / RUN_RECORD).read_text())["model"])
     seen = observation(VARIANTS.get(job.variant))  # H_proxy sees the features it was cloned on, the agent its own
     # 2019's PPO agents sampled and never unblocked; a network's classes are passed, not unpickled
     agent = ClonePartner.load(str(model), policy_kwargs=policy_kwargs(seen) or None, deterministic=False)
@@ -247,15 +248,22 @@ def evaluate(job: TrainJob, out: pathlib.Path, folder: pathlib.Path | None = Non
     return entry
 
 
+def best_checkpoint(job: TrainJob) -> bool:
+    """Whether ``job``'s variant is scored from 2019's best checkpoint (and its final model scored beside it)."""
+    return VARIANTS.get(job.variant, {}).get("checkpoint") == "best"
+
+
 def finished(job: TrainJob, out: pathlib.Path) -> bool:
     """Whether ``job`` is trained and every evaluation of it is written."""
     files = (EVALUATION, SELF_PLAY_EVALUATION) if job.method == "ppo_sp" else (EVALUATION,)
+    files += (FINAL_EVALUATION,) if best_checkpoint(job) else ()
     return all((job.folder(out) / name).is_file() for name in files)
 
 
-def cell_name(job: TrainJob) -> str:
-    """The job's pairing in the results: ``ppo_bc+h_proxy``, or with a variant ``ppo_bc_scratch+h_proxy``."""
-    return f"{job.name}+{METHODS[job.method]['pairing'].split('+', 1)[1]}"
+def cell_name(job: TrainJob, final: bool = False) -> str:
+    """The job's pairing in the results: ``ppo_bc+h_proxy``, or with a variant ``ppo_bc_scratch+h_proxy``; ``final``:
+    a best-checkpoint run's final model, ``ppo_sp_settings_2019_best_final+h_proxy``."""
+    return f"{job.name}{'_final' if final else ''}+{METHODS[job.method]['pairing'].split('+', 1)[1]}"
 
 
 def base_pairing(name: str) -> str:
@@ -287,9 +295,12 @@ def collect(jobs: list[TrainJob], out: pathlib.Path) -> tuple[dict, dict]:
         if not (folder / RUN_RECORD).is_file() or not (folder / EVALUATION).is_file():
             continue
         record, played = json.loads((folder / RUN_RECORD).read_text()), json.loads((folder / EVALUATION).read_text())
-        pairing = cell_name(job)
-        for seat in ("seat0", "seat1"):
-            rewards.setdefault(job.layout, {}).setdefault(pairing, {}).setdefault(seat, {})[job.seed] = played[seat]
+        for final, name in ((False, EVALUATION), (True, FINAL_EVALUATION)):
+            if (folder / name).is_file():
+                games = played if not final else json.loads((folder / name).read_text())
+                for seat in ("seat0", "seat1"):
+                    cells = rewards.setdefault(job.layout, {}).setdefault(cell_name(job, final), {})
+                    cells.setdefault(seat, {})[job.seed] = games[seat]
         plateau = record["curve"]["plateau"] or {}
         training.setdefault(job.folder(out).parts[-3], {}).setdefault(job.layout, {})[f"seed{job.seed}"] = {
             "steps": record["job"]["steps"],  # as trained (a job names its folder by method, layout and seed)
@@ -441,6 +452,8 @@ def run_job(job: TrainJob, out: pathlib.Path) -> None:
     """Train the job's run unless it is done, then evaluate it with H_proxy (and PPO_SP with itself) unless done."""
     train(job, out)
     evaluate(job, out)
+    if best_checkpoint(job):
+        evaluate(job, out, final=True)
     evaluate_self_play(job, out)
 
 
