@@ -12,7 +12,8 @@ difference switched; PPO_BC, PPO_SP and PPO_Hp trained and scored with H_proxy; 
 A job is one variant on one layout: ``--games`` games with BC as player 0 and as many with BC as player 1. Each
 finished job is written to ``--out`` at once (atomically), with its games' rewards, and is not played again (a
 killed run resumes; ``--force`` replays). The PPO jobs (:mod:`sb3_rlhg.study.overcooked.training`) train into
-``--train-out`` and keep their finished runs the same way; ``--backend ray`` runs them as Ray tasks. The variant
+``--train-out`` and keep their finished runs the same way; a killed self-play run resumes from its last resume file
+(``self_play.RESUME``) to the model it would have had; ``--backend ray`` runs them as Ray tasks. The variant
 ``as_2019`` fills the JSON's ``layouts``
 (``layouts.<layout>.bc+h_proxy.seat0|seat1 = {"mean", "ci", "seeds", "games"}``); every variant is kept under
 ``variants``. The page (``--page``) shows 2019's cell, ours and the ratio with its 95 % CI for every cell.
