@@ -144,6 +144,7 @@ def test_a_killed_self_play_run_resumes_from_its_last_resume_file_to_the_model_i
         training.train(job, tmp_path / "killed")
     folder = job.folder(tmp_path / "killed")
     assert written == [3200, 6400] and not (folder / training.RUN_RECORD).exists()
+    assert self_play.resume_samples(job, folder) == 6400
     assert not self_play.resumable(dataclasses.replace(job, steps=12800), folder)  # another run's half is not resumed
     monkeypatch.setattr(self_play, "write_resume", write)
     record = training.train(job, tmp_path / "killed")
@@ -266,6 +267,22 @@ def test_the_cli_lists_resumable_commands_and_writes_the_cells_and_the_page(trai
     assert "### PPO_BC+H_proxy" in text and "### PPO_SP+H_proxy" in text and "| ppo_sp | random0 | 1 | 6,400 |" in text
     assert "### PPO_SP with itself (2019's SP+SP)" in text and "| random0 | `ppo_sp` | 1 | 151.9 |" in text
     assert (page.parent / "images" / "overcooked_ppo_curves.png").stat().st_size > 0
+
+
+def test_the_cli_lists_how_far_a_killed_self_play_run_got(tmp_path, capsys):
+    from stable_baselines3 import PPO
+
+    from sb3_rlhg.study.overcooked import self_play
+
+    out = tmp_path / "runs"
+    args = ["--layout", "random0", "--seeds", "0", "1", "--methods", "ppo_sp", "--train-out", str(out), "--list"]
+    job = TrainJob("ppo_sp", "random0", 1, training.METHODS["ppo_sp"]["steps"], eval_freq=100_000, games=100)
+    model = PPO("MlpPolicy", "CartPole-v1", n_steps=64)  # what the listing reads is the saved count
+    model.num_timesteps = 1_234_000
+    self_play.write_resume(job.folder(out) / self_play.RESUME, model, {"job": dataclasses.asdict(job)})
+    cli.main([*args, "--out", str(tmp_path / "r.json")])
+    listed = [line.split("\t") for line in capsys.readouterr().out.splitlines() if line.startswith("training")]
+    assert [row[1:2] + row[3:] for row in listed] == [["to do"], ["to do", "resumes at 1,234,000 of 3,000,000 samples"]]
 
 
 def test_a_committed_pi0_loads_with_from_pretrained_alone(trained, tmp_path, monkeypatch):

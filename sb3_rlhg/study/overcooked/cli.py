@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 
 from sb3_rlhg.study.overcooked import pairings, reference, training
+from sb3_rlhg.study.overcooked.self_play import resume_samples
 
 LAYOUTS = tuple(reference.OLD_NAMES)
 HEADLINE = "as_2019"
@@ -278,8 +279,10 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         for variant, layout in jobs(variants, chosen, layouts):
             print(f"{variant:<16} {layout:<22} {'done' if done(results, variant, layout) else 'to do'}")
         for job in train_jobs:
-            state = "done" if training.finished(job, args.train_out) else "to do"
-            print(f"training\t{state}\t{shlex.join(training.command(job, args.train_out))}")
+            finished = training.finished(job, args.train_out)
+            line = f"training\t{'done' if finished else 'to do'}\t{shlex.join(training.command(job, args.train_out))}"
+            samples = None if finished else resume_samples(job, job.folder(args.train_out))
+            print(line if samples is None else f"{line}\tresumes at {samples:,} of {job.steps:,} samples")
         return results
     if not args.page_only:
         import torch as th

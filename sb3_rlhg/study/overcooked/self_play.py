@@ -120,6 +120,14 @@ def resumable(job: TrainJob, folder: pathlib.Path) -> bool:
     return job.method == "ppo_sp" and path.is_file() and read_resume(path)[0]["job"] == dataclasses.asdict(job)
 
 
+def resume_samples(job: TrainJob, folder: pathlib.Path) -> int | None:
+    """The samples a killed run of ``job`` in ``folder`` has done and resumes from (None: nothing to resume)."""
+    if not resumable(job, folder):
+        return None
+    with zipfile.ZipFile(io.BytesIO(read_resume(folder / RESUME)[1])) as saved:
+        return json.loads(saved.read("data"))["num_timesteps"]  # SB3 writes the count as plain JSON
+
+
 def train_self_play(
     job: TrainJob, folder: pathlib.Path, config: pathlib.Path, env_kwargs: dict, variant: dict | None = None
 ) -> dict:
