@@ -295,12 +295,12 @@ def collect(jobs: list[TrainJob], out: pathlib.Path) -> tuple[dict, dict]:
         if not (folder / RUN_RECORD).is_file() or not (folder / EVALUATION).is_file():
             continue
         record, played = json.loads((folder / RUN_RECORD).read_text()), json.loads((folder / EVALUATION).read_text())
-        for final, name in ((False, EVALUATION), (True, FINAL_EVALUATION)):
-            if (folder / name).is_file():
-                games = played if not final else json.loads((folder / name).read_text())
-                for seat in ("seat0", "seat1"):
-                    cells = rewards.setdefault(job.layout, {}).setdefault(cell_name(job, final), {})
-                    cells.setdefault(seat, {})[job.seed] = games[seat]
+        scored = {cell_name(job): played}
+        if (folder / FINAL_EVALUATION).is_file():
+            scored[cell_name(job, final=True)] = json.loads((folder / FINAL_EVALUATION).read_text())
+        for pairing, games in scored.items():
+            for seat in ("seat0", "seat1"):
+                rewards.setdefault(job.layout, {}).setdefault(pairing, {}).setdefault(seat, {})[job.seed] = games[seat]
         plateau = record["curve"]["plateau"] or {}
         training.setdefault(job.folder(out).parts[-3], {}).setdefault(job.layout, {})[f"seed{job.seed}"] = {
             "steps": record["job"]["steps"],  # as trained (a job names its folder by method, layout and seed)
