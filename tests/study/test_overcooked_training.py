@@ -157,6 +157,34 @@ def test_a_killed_self_play_run_resumes_from_its_last_resume_file_to_the_model_i
         assert all(th.equal(resumed[key], uninterrupted[key]) for key in uninterrupted), name
 
 
+def test_2019s_ppo_hyperparameters_keep_its_game_steps_an_update_and_a_minibatch_on_every_layout():
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.env_util import make_vec_env
+
+    from sb3_rlhg.study.overcooked import reference
+    from sb3_rlhg.study.overcooked.self_play import self_play_settings
+
+    variant = training.VARIANTS["settings_2019_ppo"]
+    # ppo_sp_experiments.sh: LR and VF_COEF of each layout (simple, unident_s, random1, random0, random3)
+    sp_2019 = {"cramped_room": (1e-3, 1), "asymmetric_advantages": (1e-3, 0.5), "coordination_ring": (6e-4, 0.5)}
+    sp_2019 |= {"random0": (8e-4, 0.5), "random3": (8e-4, 0.5)}
+    assert set(variant["layout_params"]) == set(reference.OLD_NAMES) == set(sp_2019)
+    for layout, (lr, vf_coef) in sp_2019.items():
+        params, slots = self_play_settings(training.CONFIG, layout, variant)
+        game_steps = slots // 2 * params["n_steps"]  # two slots (seats) a game
+        assert game_steps == 12_000 and game_steps / (slots * params["n_steps"] // params["batch_size"]) == 2_000
+        assert (params["learning_rate"], params["vf_coef"], params["n_epochs"]) == (lr, vf_coef, 8)
+        assert (params["clip_range"], params["max_grad_norm"], params["gae_lambda"], params["ent_coef"]) == (
+            0.05,
+            0.1,
+            0.98,
+            0.1,
+        )
+        PPO("MlpPolicy", make_vec_env("CartPole-v1", n_envs=slots), **params)  # every name is one of PPO's
+    recipe, slots = self_play_settings(training.CONFIG, "random0", training.VARIANTS["settings_2019"])
+    assert slots == 8 and recipe["learning_rate"] == 3e-4 and recipe["ent_coef"] == 0.1 and recipe["n_epochs"] == 4
+
+
 def test_2019s_network_reads_the_lossless_masks_and_plays_with_a_clone_that_reads_features(tmp_path, monkeypatch):
     from gymnasium import spaces
     from stable_baselines3 import PPO

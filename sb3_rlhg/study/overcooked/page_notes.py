@@ -99,8 +99,10 @@ Read in human_aware_rl (master: `ppo/ppo.py`'s defaults, `experiments/ppo_{bc,sp
    layouts: the pi_0 table), PPO_SP 3M samples (at 600k its self-play curve still climbed on every layout). 2019's
    PPO_BC: 8e6 (cramped_room), 1e7 (asymmetric_advantages), 1.6e7 (coordination_ring), 9e6 (random0), 1.2e7
    (random3); PPO_SP: 6e6, 7e6, 1e7, 7.5e6, 8e6. The training curves above show where each run stood.
-5. **Hyperparameters.** 2019: learning rate 1e-3 (1.5e-3 on random0 and random3, 6e-4 to 8e-4 for some PPO_SP),
-   annealed; 12,000 samples per update, 8 epochs of 6-15 minibatches; entropy 0.1; clip 0.05; gradient norm 0.1;
+5. **Hyperparameters.** 2019: learning rate 1e-3 (PPO_BC: 1.5e-3 on random0 and random3, annealed linearly to
+   1/1.5-1/3 of it by the run's end, `LR_ANNEALING` 1.5-3; PPO_SP: 6e-4 on coordination_ring, 8e-4 on random0 and
+   random3, constant, `LR_ANNEALING` left at 1), value coefficient 0.1-1; 12,000 samples per update (30 envs of 400
+   steps), 8 epochs of 6-15 minibatches; entropy 0.1; clip 0.05; gradient norm 0.1;
    lambda 0.98; the shaped reward annealed to 0 over 1e6-6e6 steps; and PPO_BC's partner annealed from the agent
    itself to BC over `SELF_PLAY_HORIZON` (e.g. 5e5-3e6 steps on cramped_room; none on random0). Ours
    (`zoo_configs/overcooked/ppo.yml`): learning rate 3e-4, constant; 3,200 samples per update (8 envs of 400 steps),

@@ -68,6 +68,33 @@ VARIANTS["settings_2019_conv"] = {
     "observation": "lossless",
     "description": "as settings_2019_best, with 2019's network: 3 convolutions and 3 dense layers on the lossless masks",
 }
+# and with 2019's PPO hyperparameters for self-play (human_aware_rl's ``ppo/ppo.py`` defaults, the learning rate and
+# value coefficient of each layout from ``ppo_sp_experiments.sh``): 30 envs of 400 game steps an update, there one
+# sample a step, here two (both seats), so 60 slots and minibatches of 4,000 keep 2019's game steps an update (12,000)
+# and a minibatch (2,000) and its number of updates; the learning rate constant, as ``LR_ANNEALING`` 1 left it
+VARIANTS["settings_2019_ppo"] = {
+    **VARIANTS["settings_2019_conv"],
+    "slots": 60,
+    "params": {
+        "ent_coef": 0.1,
+        "n_steps": 400,
+        "batch_size": 4000,
+        "n_epochs": 8,
+        "gamma": 0.99,
+        "gae_lambda": 0.98,
+        "clip_range": 0.05,
+        "max_grad_norm": 0.1,
+    },
+    "layout_params": {
+        "cramped_room": {"learning_rate": 1e-3, "vf_coef": 1.0},
+        "asymmetric_advantages": {"learning_rate": 1e-3, "vf_coef": 0.5},
+        "coordination_ring": {"learning_rate": 6e-4, "vf_coef": 0.5},
+        "random0": {"learning_rate": 8e-4, "vf_coef": 0.5},
+        "random3": {"learning_rate": 8e-4, "vf_coef": 0.5},
+    },
+    "description": "as settings_2019_conv, with 2019's PPO hyperparameters for self-play (update size, epochs, "
+    "minibatches, learning rate, value coefficient, lambda, clipping, gradient norm)",
+}
 RUN_RECORD = "run.json"
 EVALUATION = "eval_h_proxy.json"
 #: a ``checkpoint: best`` run's final model with H_proxy, on the same games (what the best checkpoint changed)

@@ -52,6 +52,16 @@ def self_play_hyperparameters(config: pathlib.Path, layout: str) -> tuple[dict, 
     return {key: value for key, value in entry.items() if key not in dropped}, entry["n_envs"]
 
 
+def self_play_settings(config: pathlib.Path, layout: str, variant: dict | None = None) -> tuple[dict, int]:
+    """PPO's arguments and the number of slots of a self-play run on ``layout``: the zoo entry's
+    (:func:`self_play_hyperparameters`), with ``variant``'s ``params``, its ``layout_params`` for ``layout`` and its
+    ``slots`` over them."""
+    params, slots = self_play_hyperparameters(config, layout)
+    params.update((variant or {}).get("params", {}))
+    params.update((variant or {}).get("layout_params", {}).get(layout, {}))
+    return params, (variant or {}).get("slots", slots)
+
+
 def self_play_games(policy: object, layout: str, games: int, seed: int, observation: str = "featurized") -> np.ndarray:
     """``games`` games of ``policy`` (sampling, seeing ``observation``) with itself; the team's reward per game (20 a
     soup)."""
@@ -150,8 +160,7 @@ def train_self_play(
     from wrappers.vec import make_vec_env
 
     th.set_num_threads(1)
-    params, slots = self_play_hyperparameters(config, job.layout)
-    params.update((variant or {}).get("params", {}))
+    params, slots = self_play_settings(config, job.layout, variant)
     horizon = (variant or {}).get("shaping_horizon", {}).get(job.layout)
     seen = observation(variant)
     env_kwargs = {"layout": job.layout, **env_kwargs, **({"observation": seen} if seen != "featurized" else {})}
