@@ -189,8 +189,9 @@ Read in human_aware_rl (master: `ppo/ppo.py`'s defaults, `experiments/ppo_{bc,sp
     seeing its features), and is scored from its best checkpoint too. The same commands as the item above with
     `--train-variant settings_2019_best` (or `settings_2019_conv`), scored into `runs/sp_2019_best.json`; cells in
     `results/overcooked_benchmark_sp_2019_steps.json`. Seed 0 of every layout and seed 1 of
-    asymmetric_advantages and cramped_room, the conv net on cramped_room only; two or three runs at a time, one
-    torch thread each, load average 2-3.
+    asymmetric_advantages and cramped_room; the conv net, seed 0, on cramped_room, random0 and random3 (its runs on
+    asymmetric_advantages and coordination_ring not finished yet); two or three runs at a time, one torch thread
+    each, load average 2-3.
 
     | layout | agent | best at (samples, per seed) | seat0/seat1 | mean of seats | ratio | within 20 % | final's | SP+SP |
     |---|---|---|---|---|---|---|---|---|
@@ -199,11 +200,13 @@ Read in human_aware_rl (master: `ppo/ppo.py`'s defaults, `experiments/ppo_{bc,sp
     | asymmetric_advantages | MLP | 1.5M, 2.8M | 29.5/107.8 | 68.7 [60.4, 77.6] | 0.98 [0.72, 1.45] | yes | 1.00 | 2.87 |
     | coordination_ring | MLP | 3.9M | 78.4/74.6 | 76.5 [73.2, 79.9] | 1.10 [0.89, 1.42] | yes | 0.81 | 1.14 |
     | random0 | MLP | 13.4M | 43.2/34.8 | 39.0 [34.8, 43.4] | 1.28 [0.95, 1.88] | above | 1.31 | 2.09 |
+    | random0 | conv | 11.5M | 6.6/34.4 | 20.5 [17.3, 23.8] | 0.67 [0.49, 1.00] | below | 1.33 | 1.30 |
     | random3 | MLP | 14.6M | 20.8/25.0 | 22.9 [20.4, 25.4] | 0.73 [0.62, 0.85] | below | 0.78 | 1.34 |
+    | random3 | conv | 12.4M | 37.0/39.2 | 38.1 [35.4, 40.8] | 1.21 [1.06, 1.40] | above | 0.86 | 1.48 |
 
     Ratios to 2019's cells (95 % CI: seeds, then games, and 2019's seeds). "final's" is the ratio of the same
-    run's last model on the same games (for the MLP, the `settings_2019` cell above, seed for seed; for the conv
-    net, scored the same way by hand: 108.4 / 107.4); "SP+SP" is the scored agent with itself against 2019's SP+SP.
+    run's last model on the same games (the cells `..._final+h_proxy`; for the MLP they are the `settings_2019`
+    cells above, game for game); "SP+SP" is the scored agent with itself against 2019's SP+SP.
 
     What the checkpoint did. Where self-play's reward saturates (24 soups a game on asymmetric_advantages, 11 on
     coordination_ring, both from early on), the rule keeps the first update at that maximum: 1.5M-3.9M samples of
@@ -214,17 +217,32 @@ Read in human_aware_rl (master: `ppo/ppo.py`'s defaults, `experiments/ppo_{bc,sp
     seeds). With 2019's checkpoint and our network the count stays at 2 of 5 within 20 % (asymmetric_advantages,
     coordination_ring); cramped_room and random0 stay above 2019's, random3 below.
 
-    What the network did, on cramped_room (seed 0): the conv net plays with itself nearly as well as the MLP (241.8
-    against 258.2, both over 2019's 198.8) but fits H_proxy far less well: 107.9 at its final model and 86.0 at its
-    best checkpoint (6.9M), against the same seed's MLP at 128.3 (final) and 138.9 (best). Both conv figures are
-    within 20 % of 2019's 104.0: on cramped_room the overshoot is the network. A guess, not measured: the features
-    name the nearest onion, pot and dish for each cook, so an agent trained on them reacts to where H_proxy is and
-    what it holds, where the masks let self-play learn its partner's habits. The conv net costs about 2.4x the
-    MLP's time per sample on this machine (12M samples in 4,111 s, 2.9k samples/s, beside two MLP runs at 7.1k
-    samples/s, load average 3 on 2 cores); at 2019's steps the other four layouts would take about 1.5-2.5 hours a
-    run (estimated from that rate; the larger grids cost more per sample). Those runs are the next measurement:
-    they would make the table's PPO_SP 2019's whole protocol (its settings, steps, network and checkpoint) on
-    every layout, one decision for all five, not a choice by the H_proxy score.
+    What the network did (seed 0; 2026-12-24). On cramped_room the conv net plays with itself nearly as well as the
+    MLP (241.8 against 258.2, both over 2019's 198.8) but fits H_proxy less well: 107.9 at its final model and 86.0
+    at its best checkpoint (6.9M), against the same seed's MLP at 128.3 and 138.9; both within 20 % of 2019's 104.0.
+    On random0 and random3 the conv net's two checkpoints fall on opposite sides of 2019's cell: random0 0.67 (best,
+    11.5M) and 1.33 (final), random3 1.21 (best, 12.4M) and 0.86 (final), while self-play's own curve stays flat
+    (about 9-10 soups a game from 2M samples on random0 and 4M on random3, both plateaued). One run's score with
+    H_proxy moves by 0.2-0.7x of 2019's cell between two checkpoints 3.5M samples apart whose self-play is the
+    same: with one training seed, within or outside 20 % is decided by which checkpoint is scored. With the conv net and 2019's
+    checkpoint it is 1 of 3 layouts within 20 % (cramped_room), with its final model 2 of 3 (cramped_room,
+    random3). Training cost: 4,111 s (cramped_room, 12M samples, beside two MLP runs), 5,382 s (random0, 15M) and
+    7,289 s (random3, 16M), the last two beside one other conv run (2.8k and 2.2k samples/s).
+
+    2019's own seeds are as far apart. Their five PPO_SP seeds with H_proxy (mean of seats, `reference.py`): one
+    seed lies within 20 % of the mean of the other four on 5, 4, 2, 3 and 3 of 5 seeds (cramped_room,
+    asymmetric_advantages, coordination_ring, random0, random3; coordination_ring's seeds run from 40.8 to 111.0,
+    random0's from 12.2 to 47.2). Taking those as each layout's chance, one more 2019 seed per layout would be
+    within 20 % on 4 of 5 layouts with probability 0.47; a mean of three of their seeds is within 20 % of their
+    five-seed mean in 10, 10, 8, 8 and 10 of the 10 triples (probability about 0.96 of 4 of 5). The target can be
+    judged on three seeds a layout, not on one: one seed of 2019's full protocol misses it about half the time.
+
+    Not finished: the conv net on asymmetric_advantages and coordination_ring (they resume from their last resume
+    file: `--list` says how far). Defined and not yet run: `settings_2019_ppo`, the conv net and best checkpoint
+    with 2019's self-play PPO hyperparameters (item 5: 12,000 game steps an update, 8 epochs, minibatches of 2,000
+    game steps, each layout's learning rate and value coefficient, lambda 0.98, clip 0.05, gradient norm 0.1), the
+    one part of 2019's protocol these variants still leave out. What the table's PPO_SP takes from these is one
+    decision for all five layouts, on three seeds each, never a choice per layout by the H_proxy score.
   - The recipe is kept. Taking `settings_2019` would be one decision for all five layouts, from 2019's code; never a
     choice per layout by the H_proxy score, which would tune on the partner that scores it.
 """
