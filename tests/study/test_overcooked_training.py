@@ -40,7 +40,7 @@ def test_a_variant_has_its_own_folder_and_zoo_overrides(tmp_path):
     assert training.cell_name(job) == "ppo_bc_scratch+h_proxy" and training.base_pairing("ppo_bc_scratch+h_proxy") == (
         "ppo_bc+h_proxy"
     )
-    names = r"\['scratch', 'settings_2019', 'settings_2019_best', 'settings_2019_conv'\]"
+    names = r"\['scratch', 'settings_2019', 'settings_2019_best', 'settings_2019_conv', 'settings_2019_ppo'\]"
     unknown = rf"Unknown benchmark variant 'warm': expected '' or one of {names}"
     with pytest.raises(ValueError, match=unknown):
         TrainJob("ppo_bc", "random0", 0, variant="warm")
