@@ -134,9 +134,10 @@ class PartnerEmbeddedEnv(ParallelEnv):
             spec.check_spaces(
                 self.human_seat, self._env.observation_space(self.human_seat), self._env.action_space(self.human_seat)
             )
-        # a recurrent partner's LSTM state belongs to one game, and make_vec_env hands every env the same object: each
-        # env gets its own copy (feed-forward partners stay shared, as the published runs had them)
-        return spec.fresh() if getattr(spec, "recurrent", False) else spec
+        # a recurrent partner's LSTM state, or an unblocking clone's recent poses, belongs to one game, and
+        # make_vec_env hands every env the same object: each env gets its own copy (stateless partners stay shared,
+        # as the published runs had them)
+        return spec.fresh() if getattr(spec, "keeps_episode_state", False) else spec
 
     def observation_space(self, agent: str) -> spaces.Box:
         """Flat float32 observation space of an AI seat."""

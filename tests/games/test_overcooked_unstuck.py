@@ -108,3 +108,21 @@ def test_a_clone_of_another_layout_or_observation_is_refused_naming_both():
         check_clone(PATH, "random3")
     with pytest.raises(ValueError, match=r"observation='featurized', the game has observation='lossless'"):
         check_clone(PATH, "cramped_room", observation="lossless")
+
+
+def test_each_env_of_a_vec_env_gets_its_own_copy_of_an_unblocking_clone():
+    """An unblocking clone remembers its last poses: one object shared by the envs of a vec env would mix two games'."""
+    from stable_baselines3.common.env_util import make_vec_env
+
+    clone = ClonePartner.load(PATH, deterministic=False, stuck_time=UNSTUCK_TIME)
+    env = make_vec_env("rlhg/Overcooked-cramped_room-v0", n_envs=2, seed=0, env_kwargs={"partner": clone})
+    seats = [inner.embedded.partner for inner in env.get_attr("unwrapped")]
+    assert seats[0] is not seats[1] and clone not in seats and seats[0].policy is clone.policy
+    env.reset()
+    for _ in range(5):
+        env.step(np.zeros(2, dtype=np.int64))
+    seats = [inner.embedded.partner for inner in env.get_attr("unwrapped")]
+    assert seats[0].history is not seats[1].history and all(len(s.history) == UNSTUCK_TIME + 1 for s in seats)
+    sampling = ClonePartner.load(PATH, deterministic=False)  # no unblocking: nothing kept within a game, shared
+    env = make_vec_env("rlhg/Overcooked-cramped_room-v0", n_envs=2, env_kwargs={"partner": sampling})
+    assert all(inner.embedded.partner is sampling for inner in env.get_attr("unwrapped"))

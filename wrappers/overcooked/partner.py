@@ -108,6 +108,11 @@ class ClonePartner(PolicyPartner):
         return q / total
 
     @property
+    def keeps_episode_state(self) -> bool:
+        """An unblocking clone remembers its last poses and actions in a game (see :class:`PolicyPartner`)."""
+        return super().keeps_episode_state or self.stuck_time > 0
+
+    @property
     def lean(self) -> bool:
         """Whether actions are sampled through the lean forward pass (else PolicyPartner's own)."""
         return self.layers is not None

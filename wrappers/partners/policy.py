@@ -88,6 +88,12 @@ class PolicyPartner:
         self.rng = np.random.default_rng(seed)
         self._lstm_states = None
 
+    @property
+    def keeps_episode_state(self) -> bool:
+        """Whether the partner carries state from step to step within a game (an LSTM's), so that two games
+        played at once (the envs of a vec env) each need their own :meth:`fresh` copy."""
+        return self.recurrent
+
     def fresh(self) -> PolicyPartner:
         """Another partner over the same (frozen) policy, with its own sampler and LSTM state: one per game."""
         other = copy.copy(self)
