@@ -2,7 +2,7 @@
 
 - :mod:`wrappers.games`: per-game specifics (KAZ, Tag, Spread): human reward, task reward.
 - :mod:`wrappers.partners`: scripted partners (``novice``/``expert``/``random``, held-out
-  ``sluggish``/``erratic``), ``PolicyPartner`` and ``NoisyPartner``.
+  ``sluggish``/``erratic``), ``PolicyPartner``, ``NoisyPartner`` and ``PartnerPool``.
 - :mod:`wrappers.embed`: ``embed_partner`` -> a PettingZoo ParallelEnv over the AI seats.
 - :mod:`wrappers.single`: the single-AI gymnasium view, registered on import as
   ``rlhg/KAZ-v0``, ``rlhg/Tag-v0``, ``rlhg/Spread-v0``.
@@ -23,6 +23,7 @@ from wrappers.partners import (
     KAZArcherPartner,
     NoisyPartner,
     Partner,
+    PartnerPool,
     PolicyPartner,
     RandomPartner,
     Skill,
@@ -46,6 +47,7 @@ __all__ = [
     "Partner",
     "PartnerEmbeddedEnv",
     "NoisyPartner",
+    "PartnerPool",
     "PolicyPartner",
     "RandomPartner",
     "SingleAIEnv",

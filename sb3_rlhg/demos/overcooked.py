@@ -146,6 +146,64 @@ def clone_layout(layout: str, args: argparse.Namespace) -> dict[str, Any]:
     return report
 
 
+def add_bc_seeds(layout: str, args: argparse.Namespace) -> dict[str, Any]:
+    """Train BC again from the train trials with each seed of ``args.add_bc_seeds`` (``bc_seed<k>.zip``, the
+    members of a partner pool) beside the clones in ``<out-dir>/<layout>/``, and add them to its report."""
+    import json
+
+    from sb3_rlhg.demos.cloning import behaviour_clone, save_clone
+    from sb3_rlhg.demos.overcooked_trials import load_trials, pool_seats, trials_to_demonstrations
+    from sb3_rlhg.files import write_json_atomic
+
+    out_dir = args.out_dir / layout
+    report_path = out_dir / "report.json"
+    if not report_path.is_file():
+        raise FileNotFoundError(f"--add-bc-seeds adds to {report_path}, which does not exist: build the clones first")
+    report = json.loads(report_path.read_text())
+    settings = {"observation": args.observation, "counter_goals": args.counter_goals}
+    built = {key: report["settings"][key] for key in settings}
+    if built != settings:
+        raise ValueError(f"{report_path} was built with {built}, not {settings}: pass the same settings")
+    demos = {}
+    for split in ("train", "test"):
+        trials = load_trials(split, layout, path=getattr(args, f"{split}_data"))[: args.trials]
+        demos[split] = pool_seats(trials_to_demonstrations(trials, max_cycles=args.horizon, **settings))
+    recipe = dict(RECIPES[args.recipe])
+    for key in ("learning_rate", "batch_size", "val_fraction"):
+        if getattr(args, key) is not None:
+            recipe[key] = getattr(args, key)
+    epochs = args.epochs if args.epochs is not None else (EPOCHS_2019[layout] if args.recipe == "2019" else 200)
+    for seed in args.add_bc_seeds:
+        name = f"bc_seed{seed}"
+        result = behaviour_clone(
+            demos["train"],
+            net_arch=[int(x) for x in args.net_arch.split(",")],
+            n_epochs=epochs,
+            patience=args.patience,
+            class_weights=None if args.class_weights == "none" else "balanced",
+            seed=seed,
+            progress_bar=not args.no_progress,
+            **recipe,
+        )
+        path = save_clone(out_dir / f"{name}.zip", result)
+        summary = result.summary()
+        report["clones"][name] = {
+            "trained_on": "train",
+            "seed": seed,
+            "n_train_episodes": summary["n_train_episodes"],
+            "n_val_episodes": summary["n_val_episodes"],
+            "val_accuracy": summary["val_accuracy"],
+            "val_balanced_accuracy": summary["val_balanced_accuracy"],
+            "test_accuracy": _agreement(result.policy, demos["test"]),
+            "best_epoch": summary["best_epoch"],
+            "training": {"recipe": args.recipe, **recipe, "n_epochs": epochs, "patience": args.patience},
+            "path": path.name,
+        }
+        print(f"[{layout}] {name}: held-out agreement {summary['val_accuracy']:.3f} -> {path}")
+    write_json_atomic(report_path, report)
+    return report
+
+
 def main(argv: list[str] | None = None) -> dict[str, Any]:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--layout", nargs="+", default=["cramped_room"], help=f"layouts, or 'all' ({', '.join(LAYOUTS)})")
@@ -167,6 +225,14 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     parser.add_argument("--train-data", type=Path, default=None, help="clean_train_trials.pickle (default: the package's)")
     parser.add_argument("--test-data", type=Path, default=None, help="clean_test_trials.pickle (default: the package's)")
     parser.add_argument("--trials", type=int, default=None, help="use only the first N trials of each split (quick checks)")
+    parser.add_argument(
+        "--add-bc-seeds",
+        type=int,
+        nargs="+",
+        default=None,
+        help="only train BC again with these seeds (bc_seed<k>.zip, a partner pool's members) and add them to the "
+        "report of the clones already in --out-dir",
+    )
     parser.add_argument("--save-demos", action="store_true", help="also write the demonstrations (.npz, per split and seat)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = parser.parse_args(argv)
@@ -181,6 +247,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     from sb3_rlhg.demos.overcooked_trials import HumanDataError
 
     try:
-        return {layout: clone_layout(layout, args) for layout in layouts}
+        build = clone_layout if args.add_bc_seeds is None else add_bc_seeds
+        return {layout: build(layout, args) for layout in layouts}
     except (HumanDataError, FileNotFoundError) as error:
         raise SystemExit(f"error: {error}") from error

@@ -1,4 +1,5 @@
-"""The committed BC / H_proxy clones of the Overcooked human trials: partners by name, the ids' default, package data."""
+"""The committed BC / H_proxy clones of the Overcooked human trials: partners by name (one by one or as a pool), the ids'
+default, package data."""
 
 import fnmatch
 
@@ -7,7 +8,15 @@ import pytest
 import torch as th
 
 import wrappers
-from wrappers.overcooked import CLONE_NAMES, CLONES_DIR, LAYOUT_NAMES, OvercookedGame, clone_path, clone_report
+from wrappers.overcooked import (
+    CLONE_NAMES,
+    CLONE_POOLS,
+    CLONES_DIR,
+    LAYOUT_NAMES,
+    OvercookedGame,
+    clone_path,
+    clone_report,
+)
 
 ROOT = CLONES_DIR.parents[2]
 
@@ -55,12 +64,16 @@ def test_every_layouts_clones_load_act_and_are_reported(layout):
     assert report["settings"] == {"observation": "featurized", "counter_goals": False, "horizon": 400}
     assert set(report) == {"layout", "settings", "clones", "humans_train", "humans_test", "bc+bc", "bc+h_proxy"}
     assert set(report["clones"]) == set(CLONE_NAMES)
-    for name, other in (("bc", "test"), ("h_proxy", "train")):
-        entry = report["clones"][name]
+    for name in CLONE_NAMES:
+        entry, other = report["clones"][name], "train" if name == "h_proxy" else "test"
         # relative to the report's folder: the committed report holds no machine's paths
         assert entry["path"] == f"{name}.zip" and (clone_path(layout).parent / entry["path"]).is_file()
-        assert entry["trained_on"] == ("train" if name == "bc" else "test")
+        assert entry["trained_on"] == ("test" if name == "h_proxy" else "train")
         assert 0.3 < entry["val_accuracy"] <= 1.0 and 0.3 < entry[f"{other}_accuracy"] <= 1.0
+    # the BC of other training seeds: the same trials, other weights
+    seeds = [name for name in CLONE_NAMES if name.startswith("bc_seed")]
+    assert [report["clones"][name]["seed"] for name in seeds] == [1, 2]
+    assert not any(same_weights(committed(layout, "bc"), committed(layout, name)) for name in seeds)
     for pair in ("bc+bc", "bc+h_proxy"):
         assert report[pair]["episodes"] == 10 and report[pair]["soups_mean"] >= 0.0
     assert report["humans_test"]["replayed_exactly"] == report["humans_test"]["n_trials"] > 0
@@ -80,8 +93,33 @@ def test_every_layouts_clones_load_act_and_are_reported(layout):
             env.close()
 
 
+def test_the_bc_pool_by_name_draws_one_of_its_clones_each_episode():
+    """``partner="bc_pool"``: BC of training seeds 0, 1 and 2, each playing whole episodes, drawn at random."""
+    assert CLONE_POOLS == {"bc_pool": ("bc", "bc_seed1", "bc_seed2")}
+    env = gym.make("rlhg/Overcooked-random0-v0", partner="bc_pool", max_cycles=20)
+    pool = env.unwrapped.embedded.partner
+    assert isinstance(pool, wrappers.PartnerPool) and pool.names == ["bc", "bc_seed1", "bc_seed2"]
+    for member, name in zip(pool.partners, pool.names, strict=True):
+        assert same_weights(member, committed("random0", name)) and member.deterministic is False
+        assert member.stuck_time == 3  # each unblocks as the named clones do
+    drawn = []
+    for episode in range(30):
+        env.reset(seed=episode)
+        drawn.append(pool.current_name)
+        for _ in range(3):
+            env.step(env.action_space.sample())
+        assert pool.current_name == drawn[-1]  # the same clone for the whole episode
+    assert set(drawn) == set(pool.names)
+    again = []
+    for episode in range(30):
+        env.reset(seed=episode)
+        again.append(pool.current_name)
+    assert again == drawn  # seeded episodes draw the same clones
+    env.close()
+
+
 def test_bad_partner_names_and_settings_are_refused():
-    allowed = r"\['bc', 'h_proxy', 'h_proxy_noisy', 'expert', 'random'\]"
+    allowed = r"\['bc', 'h_proxy', 'bc_seed1', 'bc_seed2', 'bc_pool', 'h_proxy_noisy', 'expert', 'random'\]"
     with pytest.raises(ValueError, match=rf"no scripted 'novice' partner: expected one of {allowed}"):
         gym.make("rlhg/Overcooked-cramped_room-v0", partner="novice")
     with pytest.raises(ValueError, match=r"no scripted 'BC' partner"):
@@ -96,7 +134,7 @@ def test_bad_partner_names_and_settings_are_refused():
 
 def test_the_clones_are_package_data_and_not_git_ignored():
     files = sorted(p.relative_to(CLONES_DIR.parent).as_posix() for p in CLONES_DIR.rglob("*") if p.is_file())
-    assert len(files) == 3 * len(LAYOUT_NAMES)
+    assert len(files) == (len(CLONE_NAMES) + 1) * len(LAYOUT_NAMES)  # the zips and report.json
     tomllib = pytest.importorskip("tomllib")  # Python >= 3.11
     patterns = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["package-data"]
     assert all(any(fnmatch.fnmatch(f, pattern) for pattern in patterns["wrappers.overcooked"]) for f in files)

@@ -4,6 +4,7 @@ import dataclasses
 import importlib.util
 import json
 import pickle
+import zipfile
 
 import numpy as np
 import pandas as pd
@@ -164,6 +165,19 @@ def test_clone_script_builds_bc_and_h_proxy(tmp_path):
     assert 0.0 < saved["clones"]["bc"]["test_accuracy"] <= 1.0
     assert saved["humans_train"]["n_trials"] == 2 and saved["humans_test"]["n_trials"] == 2
     assert set(report) >= {"bc+bc", "bc+h_proxy"}
+    # the members of a BC pool: BC again with other seeds, added beside the clones and to their report
+    quick = ["--layout", "random0", "--out-dir", str(tmp_path), "--epochs", "2", "--trials", "2", "--no-progress"]
+    main([*quick, "--add-bc-seeds", "1", "2"])
+    added = json.loads((tmp_path / "random0" / "report.json").read_text())
+    assert {k: v for k, v in added.items() if k != "clones"} == {k: v for k, v in saved.items() if k != "clones"}
+    assert added["clones"]["bc"] == saved["clones"]["bc"] and added["clones"]["h_proxy"] == saved["clones"]["h_proxy"]
+    for seed in (1, 2):
+        entry = added["clones"][f"bc_seed{seed}"]
+        assert entry["seed"] == seed and entry["trained_on"] == "train" and entry["path"] == f"bc_seed{seed}.zip"
+        weights = zipfile.ZipFile(tmp_path / "random0" / entry["path"]).read("policy.pth")
+        assert weights != zipfile.ZipFile(tmp_path / "random0" / "bc.zip").read("policy.pth")
+    with pytest.raises(SystemExit, match=r"error: --add-bc-seeds adds to .*random3/report\.json, which does not exist"):
+        main([*quick[:1], "random3", *quick[2:], "--add-bc-seeds", "1"])
 
 
 def test_bad_data_files_and_names(tmp_path):

@@ -263,6 +263,64 @@ def test_noisy_partner_replaces_the_given_share_of_actions_and_reseeds_reproduci
         NoisyPartner(_Counter(), 1.5, 5)
 
 
+class _Constant(_Counter):
+    """A partner that always plays ``action``."""
+
+    def __init__(self, action: int) -> None:
+        super().__init__()
+        self.action = action
+
+    def __call__(self, obs: Any, info: dict) -> int:
+        return self.action
+
+
+def test_a_partner_pool_draws_one_member_per_episode_evenly_and_reproducibly() -> None:
+    from wrappers import PartnerPool
+
+    members = [_Constant(a) for a in range(3)]
+    pool = PartnerPool(members, names=["a", "b", "c"])
+    drawn = []
+    for episode in range(600):
+        pool.reset(episode)
+        actions = {pool(None, {}) for _ in range(5)}
+        assert actions == {pool.index} and pool.current is members[pool.index]  # one member a whole episode
+        drawn.append(pool.current_name)
+    counts = [drawn.count(name) for name in "abc"]
+    assert all(160 < count < 240 for count in counts), counts  # 200 each, give or take 3 s.d.
+    assert sum(len(m.seeds) for m in members) == 600 and {s for m in members for s in m.seeds} == set(range(1, 601))
+    again = []
+    for episode in range(600):
+        pool.reset(episode)
+        again.append(pool.current_name)
+    assert again == drawn
+    assert repr(pool) == "PartnerPool([a, b, c])" and pool.keeps_episode_state
+
+
+def test_a_partner_pool_passed_to_a_vec_env_is_copied_for_each_env(tmp_path: Any) -> None:
+    from stable_baselines3.common.env_util import make_vec_env
+
+    from wrappers import PartnerPool
+
+    PPO("MlpPolicy", SpacesEnv(12, 5), device="cpu").save(tmp_path / "ff.zip")
+    stateless = PolicyPartner.load(str(tmp_path / "ff.zip"))
+    pool = PartnerPool([stateless, TagChaserPartner("novice")])
+    env = make_vec_env("rlhg/Tag-v0", n_envs=2, env_kwargs={"partner": pool, "max_cycles": 5})
+    seats = [inner.embedded.partner for inner in env.get_attr("unwrapped")]
+    # which member plays is one game's: each env has its own pool, over the same (stateless) members
+    assert seats[0] is not seats[1] and pool not in seats and seats[0].partners[0] is stateless
+
+
+def test_a_partner_pool_refuses_bad_members() -> None:
+    from wrappers import PartnerPool
+
+    with pytest.raises(ValueError, match="at least one partner, got none"):
+        PartnerPool([])
+    with pytest.raises(TypeError, match=r"member 3 is not a partner: expected __call__\(obs, info\) and reset"):
+        PartnerPool([_Counter(), 3])
+    with pytest.raises(ValueError, match="got 2 partners but 1 names"):
+        PartnerPool([_Counter(), _Counter()], names=["one"])
+
+
 @pytest.mark.parametrize("cls", [KAZArcherPartner, TagChaserPartner])
 def test_held_out_skills_are_real_levels_unlike_the_training_ones(cls: type) -> None:
     sluggish, erratic = cls("sluggish").skill, cls("erratic").skill

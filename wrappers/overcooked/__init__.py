@@ -6,6 +6,7 @@ play through :mod:`.partner`); :mod:`.bench` times it all (``scripts/bench_overc
 
 from wrappers.overcooked.game import (
     CLONE_NAMES,
+    CLONE_POOLS,
     CLONES_DIR,
     HUMAN_GOALS,
     LAYOUT_NAMES,
@@ -19,6 +20,7 @@ from wrappers.overcooked.game import (
 __all__ = [
     "CLONES_DIR",
     "CLONE_NAMES",
+    "CLONE_POOLS",
     "HUMAN_GOALS",
     "LAYOUT_NAMES",
     "OvercookedGame",

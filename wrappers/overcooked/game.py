@@ -10,7 +10,8 @@ There are no scripted Overcooked partners: the partner is a behaviour clone of t
 ``scripts/clone_overcooked_humans.py`` following Carroll et al.: ``BC`` from the train trials to train with,
 ``H_proxy`` from the test trials to evaluate with. Both clones of every layout ship with the package
 (:data:`CLONES_DIR`, ``<layout>/{bc.zip,h_proxy.zip,report.json}``) and are partners by name:
-``partner="bc"`` or ``"h_proxy"`` (sampling their actions, as behaviour-cloned humans should); the default
+``partner="bc"`` or ``"h_proxy"`` (sampling their actions, as behaviour-cloned humans should; ``"bc_pool"``: BC of
+three training seeds, one drawn per episode, ``bc_seed1.zip`` and ``bc_seed2.zip`` beside ``bc.zip``); the default
 partner of every game, ``"expert"``, is BC here, so the ids work with no arguments::
 
     import gymnasium as gym, wrappers
@@ -42,8 +43,11 @@ HUMAN_GOALS = ("soups_delivered", "onions_potted")
 #: the committed clones, ``<layout>/{bc.zip,h_proxy.zip,report.json}`` (package data; rebuilt with
 #: ``scripts/clone_overcooked_humans.py --layout all --out-dir wrappers/overcooked/models``)
 CLONES_DIR = Path(__file__).resolve().parent / "models"
-#: the partner names of the committed clones: BC (train trials) and H_proxy (test trials)
-CLONE_NAMES = ("bc", "h_proxy")
+#: the partner names of the committed clones: BC (train trials), H_proxy (test trials), and BC again from training
+#: seeds 1 and 2 (the same trials and recipe)
+CLONE_NAMES = ("bc", "h_proxy", "bc_seed1", "bc_seed2")
+#: partners that are a pool of committed clones (:class:`wrappers.PartnerPool`, one drawn per episode): name -> clones
+CLONE_POOLS = {"bc_pool": ("bc", "bc_seed1", "bc_seed2")}
 #: what the embedding's default partner, ``"expert"``, stands for in Overcooked (there is no scripted expert)
 DEFAULT_CLONE = "bc"
 #: steps without a change of position and orientation after which a committed clone unblocks (Carroll et al.)
@@ -181,9 +185,11 @@ class OvercookedGame(Game):
         :class:`~wrappers.overcooked.partner.ClonePartner`: the same actions, faster); ``"expert"``, the embedding's default
         partner, is ``"bc"`` (Overcooked has no scripted levels), so ``gym.make`` needs no partner.
         ``"h_proxy_noisy"`` is H_proxy pressing a random key a quarter of the time (:data:`NOISY_CLONES`), a
-        partner no config trains with.
+        partner no config trains with. ``"bc_pool"`` is BC of training seeds 0, 1 and 2, one drawn per episode
+        (:data:`CLONE_POOLS`).
 
-        :param level: ``"bc"``, ``"h_proxy"``, ``"h_proxy_noisy"``, ``"expert"`` (= ``"bc"``) or ``"random"``
+        :param level: a name of :data:`CLONE_NAMES`, ``"bc_pool"``, ``"h_proxy_noisy"``, ``"expert"`` (= ``"bc"``)
+            or ``"random"``
         :param seat: the human's seat (a clone plays either: its observations are player-centric)
         :return: the partner
         :raises ValueError: another name, or game settings the clones were not trained with
@@ -191,6 +197,11 @@ class OvercookedGame(Game):
         name = DEFAULT_CLONE if level == "expert" else level
         if isinstance(name, str) and name in CLONE_NAMES:
             return self._clone(name, seat)
+        if isinstance(name, str) and name in CLONE_POOLS:
+            from wrappers.partners.policy import PartnerPool
+
+            members = CLONE_POOLS[name]
+            return PartnerPool([self._clone(member, seat) for member in members], names=members)
         if isinstance(name, str) and name in NOISY_CLONES:
             from wrappers.partners.policy import NoisyPartner
 
@@ -200,7 +211,7 @@ class OvercookedGame(Game):
             return self._random_or_none(level, seat)
         raise ValueError(
             f"Overcooked has no scripted {level!r} partner: expected one of "
-            f"{[*CLONE_NAMES, *NOISY_CLONES, 'expert', 'random']} "
+            f"{[*CLONE_NAMES, *CLONE_POOLS, *NOISY_CLONES, 'expert', 'random']} "
             f"('expert' is {DEFAULT_CLONE!r}, the layout's committed clone) or a partner object, "
             "e.g. wrappers.PolicyPartner.load('my_clone.zip')"
         )

@@ -4,7 +4,7 @@ A partner is any object with ``partner(obs, info) -> action`` and ``partner.rese
 skill levels (:mod:`.scripted`), a saved SB3 policy (:mod:`.policy`), or a person at the keyboard (:mod:`.keyboard`).
 """
 
-from wrappers.partners.policy import NoisyPartner, PolicyPartner, resolve_partners
+from wrappers.partners.policy import NoisyPartner, PartnerPool, PolicyPartner, resolve_partners
 from wrappers.partners.scripted import (
     LEVELS,
     SKILLS,
@@ -25,6 +25,7 @@ __all__ = [
     "KAZArcherPartner",
     "Partner",
     "NoisyPartner",
+    "PartnerPool",
     "PolicyPartner",
     "RandomPartner",
     "ScriptedPartner",

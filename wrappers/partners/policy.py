@@ -1,9 +1,11 @@
-"""A Stable-Baselines3 policy in the human's seat, loaded from a zip without unpickling anything."""
+"""A Stable-Baselines3 policy in the human's seat, loaded from a zip without unpickling anything; partners made of
+other partners (a noisier one, a pool)."""
 
 from __future__ import annotations
 
 import copy
 import os
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -192,6 +194,72 @@ class NoisyPartner:
 
     def __repr__(self) -> str:
         return f"NoisyPartner({self.partner!r}, epsilon={self.epsilon})"
+
+
+class PartnerPool:
+    """Several partners taking the human's seat by turns: each episode, one of them, drawn at random, plays it all.
+
+    Training with a pool of partners (e.g. behaviour clones of the same people trained from other seeds) keeps the
+    agent from fitting the habits of one model of a human, which another model of them (an evaluation partner)
+    does not share. The draw uses the pool's own generator, seeded by :meth:`reset` as every partner is, so a seeded
+    sequence of episodes has the same partners.
+
+    :param partners: the partners (each ``partner(obs, info) -> action`` with ``reset(seed)``), at least one
+    :param names: a name for each, for ``repr`` and :attr:`current_name` (default: their ``repr``)
+    """
+
+    def __init__(self, partners: Sequence[Any], names: Sequence[str] | None = None) -> None:
+        self.partners = list(partners)
+        if not self.partners:
+            raise ValueError("PartnerPool needs at least one partner, got none")
+        for partner in self.partners:
+            if not callable(partner) or not hasattr(partner, "reset"):
+                raise TypeError(
+                    f"PartnerPool member {partner!r} is not a partner: expected __call__(obs, info) and reset(seed)"
+                )
+        self.names = [repr(p) for p in self.partners] if names is None else [str(n) for n in names]
+        if len(self.names) != len(self.partners):
+            raise ValueError(f"PartnerPool got {len(self.partners)} partners but {len(self.names)} names")
+        self.rng = np.random.default_rng()
+        self.index = 0
+
+    @property
+    def current(self) -> Any:
+        """The partner of this episode."""
+        return self.partners[self.index]
+
+    @property
+    def current_name(self) -> str:
+        """The name of the partner of this episode."""
+        return self.names[self.index]
+
+    @property
+    def keeps_episode_state(self) -> bool:
+        """Always: which partner plays belongs to one game (see :class:`PolicyPartner`)."""
+        return True
+
+    def reset(self, seed: int | None = None) -> None:
+        """Draw this episode's partner and reset it (with a seed derived from ``seed``)."""
+        self.rng = np.random.default_rng(seed)
+        self.index = int(self.rng.integers(len(self.partners)))
+        self.current.reset(None if seed is None else seed + 1)
+
+    def fresh(self) -> PartnerPool:
+        """Another pool over the same partners, those that keep a game's state copied: one per game."""
+        members = [p.fresh() if getattr(p, "keeps_episode_state", False) else p for p in self.partners]
+        return PartnerPool(members, self.names)
+
+    def check_spaces(self, seat: str, observation_space: spaces.Space, action_space: spaces.Space) -> None:
+        """Check every member's spaces, where it can."""
+        for partner in self.partners:
+            if hasattr(partner, "check_spaces"):
+                partner.check_spaces(seat, observation_space, action_space)
+
+    def __call__(self, obs: Any, info: dict[str, Any]) -> int:
+        return self.current(obs, info)
+
+    def __repr__(self) -> str:
+        return f"PartnerPool([{', '.join(self.names)}])"
 
 
 def resolve_partners(env_kwargs: dict[str, Any], pretrained_agent: str | None = None) -> dict[str, Any]:
