@@ -101,9 +101,54 @@ def test_steps_lengthen_every_trained_run_and_nothing_else(tmp_path):
     )
 
 
+def test_partner_trains_every_run_with_it_and_keeps_the_rest_of_the_yaml(tmp_path):
+    result = _frontiers_cli(
+        "--games",
+        "Overcooked-asymmetric_advantages",
+        "--seeds",
+        "1",
+        "--alphas",
+        "2",
+        "--methods",
+        "rlhg_gain",
+        "--retentions",
+        "0.95",
+        "--partner",
+        "bc_pool",
+        "--out",
+        str(tmp_path),
+        "--list",
+    )
+    assert result.returncode == 0, result.stderr[-2000:]
+    listed = [jobs.Job.from_json(shlex.split(line)[3]).run for line in result.stdout.strip().splitlines()]
+    game = "Overcooked-asymmetric_advantages"
+    study = [
+        plan.pi0_run(game),
+        *plan.frontier_runs(game, 1, (2.0,), ("rlhg_gain",)),
+        *plan.budget_runs(game, 1, (0.95,), ("rlhg_gain",)),
+    ]
+    assert [dataclasses.replace(run, env_kwargs={}) for run in listed] == study  # nothing else changed
+    assert listed[0].env_kwargs == {}  # pi_0 is evaluated as committed
+    yaml_kwargs = {"reward_shaping": 1.0, "random_seats": True}
+    assert listed[1].env_kwargs == {**yaml_kwargs, "partner": "bc_pool"}  # PPO continued: its YAML has no filler
+    for run in listed[2:]:
+        assert run.env_kwargs == {**yaml_kwargs, "partner": "bc_pool", "filler": "bc_pool"}
+        command = runs.command(run, tmp_path, 1.0)
+        assert command[command.index("--env-kwargs") + 1 :][:4] == [
+            "partner:'bc_pool'",
+            "reward_shaping:1.0",
+            "random_seats:True",
+            "filler:'bc_pool'",
+        ]
+
+
 @pytest.mark.parametrize(
     ("args", "message"),
-    [(["--steps", "0", "--list"], "--steps must be a positive number"), (["--steps", "9000", "--publish"], "with --publish")],
+    [
+        (["--steps", "0", "--list"], "--steps must be a positive number"),
+        (["--steps", "9000", "--publish"], "with --publish"),
+        (["--partner", "bc_pool", "--publish"], "the published runs train with the YAML's partners"),
+    ],
 )
 def test_bad_steps_are_a_clear_error(args, message):
     result = _frontiers_cli("--games", "Tag", *args)

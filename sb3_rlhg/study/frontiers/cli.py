@@ -8,6 +8,8 @@ here one run after the other, as a list of jobs for any scheduler (``--list``) o
     .venv/bin/python scripts/study_frontiers.py --games Tag --retentions 0.95 0.9   # and the budget runs beside
     .venv/bin/python scripts/study_frontiers.py --games Tag --alphas --retentions 0.95 --steps 120000 \
         --out runs/budget_Tag_120k   # pi_0, PPO continued and the budget runs, all for 120,000 Stage II steps
+    .venv/bin/python scripts/study_frontiers.py --games Overcooked-asymmetric_advantages --alphas --retentions 0.95 \
+        --partner bc_pool --out runs/budget_pool   # the budget runs trained with a pool of BC clones
     .venv/bin/python scripts/study_frontiers.py --summarize-only --publish   # results/, docs/results/frontiers.md
     .venv/bin/python scripts/study_frontiers.py --games Tag Overcooked-cramped_room --alphas 0.5 1 2 4 8 32 128 \
         --retentions 0.95 0.9 --out runs/budget --summarize-only --publish budget   # results/budget.json alone
@@ -74,6 +76,12 @@ def main(argv: list[str] | None = None) -> None:
         help="Stage II steps of every trained run (PPO continued, fixed alpha, budget) in place of each game's; "
         "Stage I as the study's; not with --publish (the published runs are the study's own length)",
     )
+    parser.add_argument(
+        "--partner",
+        default=None,
+        help="train every run with this partner (and filler, where the YAML has one) in place of the YAML's, e.g. "
+        "bc_pool on Overcooked; evaluated with the study's partners as ever; not with --publish",
+    )
     parser.add_argument("--out", type=pathlib.Path, default=ROOT / "runs" / "frontiers")
     parser.add_argument("--summarize-only", action="store_true")
     parser.add_argument(
@@ -91,7 +99,10 @@ def main(argv: list[str] | None = None) -> None:
         parser.error(f"--steps must be a positive number of Stage II steps, got {args.steps}")
     if args.steps is not None and args.publish:
         parser.error(f"--steps {args.steps} with --publish: the published runs train each game's own Stage II steps")
+    if args.partner is not None and args.publish:
+        parser.error(f"--partner {args.partner} with --publish: the published runs train with the YAML's partners")
     runs = plan.plan(args.games, args.seeds, tuple(args.alphas), tuple(args.methods), tuple(args.retentions), args.steps)
+    runs = plan.with_partner(runs, args.partner)
     if not (args.list or args.summarize_only):
         check_pretrained(runs)
     if not jobs.dispatch(plan.jobs(runs, args.out, args.scale), args):

@@ -2,11 +2,12 @@
 each method at every alpha and, under a task budget, HRE and RLHG ``gain`` at every task retention (their controller
 sets alpha), all from the committed pi_0 for the same steps through the same zoo YAML."""
 
+import dataclasses
 import pathlib
 from typing import Any
 
 from sb3_rlhg.study.jobs import Job
-from sb3_rlhg.study.runs import GAMES, Run, pretrained_zip
+from sb3_rlhg.study.runs import GAMES, Run, config, pretrained_zip
 
 #: the study's weights of the human-centred advantage (besides 0, PPO continued)
 ALPHAS = (0.5, 1.0, 2.0, 4.0)
@@ -51,6 +52,23 @@ def _start(game: str, seed: int, steps: int | None) -> dict[str, Any]:
         "steps": FRONTIER_GAMES[game]["steps"] if steps is None else steps,
         "start": str(pretrained_zip(game)),
     }
+
+
+def with_partner(runs: list[Run], partner: str | None) -> list[Run]:
+    """``runs`` with every trained run's training partner set to ``partner`` (e.g. Overcooked's ``bc_pool``), and its
+    ``filler`` too where the YAML names one (the human's seat in agent-only episodes); the rest of the YAML's env
+    kwargs kept. pi_0 is evaluated as it is. None: ``runs`` as they are."""
+    if partner is None:
+        return runs
+    changed = []
+    for run in runs:
+        if run.steps > 0:
+            env_kwargs = {**(config(run.game, run.algo).get("env_kwargs") or {}), "partner": partner}
+            if "filler" in env_kwargs:
+                env_kwargs["filler"] = partner
+            run = dataclasses.replace(run, env_kwargs=env_kwargs)
+        changed.append(run)
+    return changed
 
 
 def frontier_runs(
