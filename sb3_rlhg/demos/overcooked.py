@@ -53,6 +53,16 @@ def _agreement(policy: Any, demos: Any) -> float:
     return float((logits.argmax(dim=1).numpy() == demos.actions).mean())
 
 
+def _recipe(layout: str, args: argparse.Namespace) -> tuple[dict[str, Any], int, dict[str, Any]]:
+    """The recipe's training settings with the command line's overrides, the (maximum) epochs, and both as reported."""
+    recipe = dict(RECIPES[args.recipe])
+    for key in ("learning_rate", "batch_size", "val_fraction"):
+        if getattr(args, key) is not None:
+            recipe[key] = getattr(args, key)
+    epochs = args.epochs if args.epochs is not None else (EPOCHS_2019[layout] if args.recipe == "2019" else 200)
+    return recipe, epochs, {"recipe": args.recipe, **recipe, "n_epochs": epochs, "patience": args.patience}
+
+
 def clone_layout(layout: str, args: argparse.Namespace) -> dict[str, Any]:
     """Build, save and evaluate BC and H_proxy for one layout; return the report."""
     import numpy as np
@@ -87,12 +97,7 @@ def clone_layout(layout: str, args: argparse.Namespace) -> dict[str, Any]:
         }
     net_arch = [int(x) for x in args.net_arch.split(",")]
     paths = {}
-    recipe = dict(RECIPES[args.recipe])
-    for key in ("learning_rate", "batch_size", "val_fraction"):
-        if getattr(args, key) is not None:
-            recipe[key] = getattr(args, key)
-    epochs = args.epochs if args.epochs is not None else (EPOCHS_2019[layout] if args.recipe == "2019" else 200)
-    training = {"recipe": args.recipe, **recipe, "n_epochs": epochs, "patience": args.patience}
+    recipe, epochs, training = _recipe(layout, args)
     for name, own, other in (("bc", "train", "test"), ("h_proxy", "test", "train")):
         result = behaviour_clone(
             demos[own],
@@ -168,11 +173,7 @@ def add_bc_seeds(layout: str, args: argparse.Namespace) -> dict[str, Any]:
     for split in ("train", "test"):
         trials = load_trials(split, layout, path=getattr(args, f"{split}_data"))[: args.trials]
         demos[split] = pool_seats(trials_to_demonstrations(trials, max_cycles=args.horizon, **settings))
-    recipe = dict(RECIPES[args.recipe])
-    for key in ("learning_rate", "batch_size", "val_fraction"):
-        if getattr(args, key) is not None:
-            recipe[key] = getattr(args, key)
-    epochs = args.epochs if args.epochs is not None else (EPOCHS_2019[layout] if args.recipe == "2019" else 200)
+    recipe, epochs, training = _recipe(layout, args)
     for seed in args.add_bc_seeds:
         name = f"bc_seed{seed}"
         result = behaviour_clone(
@@ -196,7 +197,7 @@ def add_bc_seeds(layout: str, args: argparse.Namespace) -> dict[str, Any]:
             "val_balanced_accuracy": summary["val_balanced_accuracy"],
             "test_accuracy": _agreement(result.policy, demos["test"]),
             "best_epoch": summary["best_epoch"],
-            "training": {"recipe": args.recipe, **recipe, "n_epochs": epochs, "patience": args.patience},
+            "training": training,
             "path": path.name,
         }
         print(f"[{layout}] {name}: held-out agreement {summary['val_accuracy']:.3f} -> {path}")
