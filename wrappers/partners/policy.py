@@ -176,6 +176,15 @@ class NoisyPartner:
         self.n_actions = int(n_actions)
         self.rng = np.random.default_rng()
 
+    @property
+    def keeps_episode_state(self) -> bool:
+        """Whether the partner it perturbs keeps a game's state (see :class:`PolicyPartner`)."""
+        return bool(getattr(self.partner, "keeps_episode_state", False))
+
+    def fresh(self) -> NoisyPartner:
+        """Another noisy partner over a :meth:`fresh` copy of the one it perturbs: one per game."""
+        return NoisyPartner(self.partner.fresh(), self.epsilon, self.n_actions)
+
     def reset(self, seed: int | None = None) -> None:
         """Reseed this partner and the one it perturbs (with a seed derived from ``seed``)."""
         self.rng = np.random.default_rng(seed)
