@@ -92,8 +92,8 @@ Read in human_aware_rl (master: `ppo/ppo.py`'s defaults, `experiments/ppo_{bc,sp
    and 3 hidden layers of 64 (`NETWORK_TYPE="conv_and_mlp"`). Ours see the 96 features through SB3's 64-64 MLP,
    the clones' observation, so that PPO_BC can start from the BC clone; those features do not see objects on
    counters (`counter_goals=False`). On random0 (forced_coordination) every onion and dish goes to the other cook
-   over a counter. PPO_SP with 2019's network (`settings_2019_conv`) is measured on cramped_room ("Where a PPO cell
-   misses" below).
+   over a counter. PPO_SP with 2019's network (`settings_2019_conv`) is measured on every layout, seed 0 ("Where a
+   PPO cell misses" below).
 3. **Start: from the BC clone** (PPO_BC and PPO_Hp; 2019 trained from scratch). PPO_SP starts from scratch.
 4. **Steps: far fewer.** Ours: PPO_BC and PPO_Hp 600k samples per run (seed 0 of PPO_BC continued on some
    layouts: the pi_0 table), PPO_SP 3M samples (at 600k its self-play curve still climbed on every layout). 2019's
@@ -148,7 +148,7 @@ Read in human_aware_rl (master: `ppo/ppo.py`'s defaults, `experiments/ppo_{bc,sp
     delivered its first soups at about 2.1M samples and plateaued from 4M on (8.2 soups a game, last quarter +1.9 %
     on the one before). With itself it makes 167.0 (1.37x 2019's SP+SP); with H_proxy 24.2 / 24.8, mean 24.5, 0.78x
     2019's 31.5: just outside 20 %, where the 3M runs made 0.05x and 0.17x. One seed, so no CI over training seeds.
-    On random3 the miss is mostly the steps; the conv net is not measured.
+    On random3 the miss is mostly the steps; the conv net (below) lands 1.21x at its best checkpoint, 0.86x final.
   - `settings_2019` at 2019's steps on all five layouts (2026-12-24), seed 0, and seed 1 on cramped_room and
     asymmetric_advantages: the same command with each layout's
     2019 PPO_SP game steps as samples ×2 (`--layout <layout> --steps <2 × 2019's> --train-variant settings_2019
@@ -189,16 +189,17 @@ Read in human_aware_rl (master: `ppo/ppo.py`'s defaults, `experiments/ppo_{bc,sp
     seeing its features), and is scored from its best checkpoint too. The same commands as the item above with
     `--train-variant settings_2019_best` (or `settings_2019_conv`), scored into `runs/sp_2019_best.json`; cells in
     `results/overcooked_benchmark_sp_2019_steps.json`. Seed 0 of every layout and seed 1 of
-    asymmetric_advantages and cramped_room; the conv net, seed 0, on cramped_room, random0 and random3 (its runs on
-    asymmetric_advantages and coordination_ring not finished yet); two or three runs at a time, one torch thread
-    each, load average 2-3.
+    asymmetric_advantages and cramped_room; the conv net, seed 0, on every layout; two or three runs at a time, one
+    torch thread each, load average 2-3.
 
     | layout | agent | best at (samples, per seed) | seat0/seat1 | mean of seats | ratio | within 20 % | final's | SP+SP |
     |---|---|---|---|---|---|---|---|---|
     | cramped_room | MLP | 9.2M, 7.7M | 141.6/145.2 | 143.4 [136.6, 149.5] | 1.38 [1.26, 1.51] | above | 1.29 | 1.29 |
     | cramped_room | conv | 6.9M | 88.6/83.4 | 86.0 [80.8, 91.2] | 0.83 [0.75, 0.91] | yes | 1.04 | 1.22 |
     | asymmetric_advantages | MLP | 1.5M, 2.8M | 29.5/107.8 | 68.7 [60.4, 77.6] | 0.98 [0.72, 1.45] | yes | 1.00 | 2.87 |
+    | asymmetric_advantages | conv | 13.6M | 45.2/115.4 | 80.3 [71.0, 89.9] | 1.14 [0.85, 1.69] | yes | 1.08 | 2.83 |
     | coordination_ring | MLP | 3.9M | 78.4/74.6 | 76.5 [73.2, 79.9] | 1.10 [0.89, 1.42] | yes | 0.81 | 1.14 |
+    | coordination_ring | conv | 12.9M | 38.6/40.6 | 39.6 [37.1, 42.2] | 0.57 [0.46, 0.74] | below | 0.53 | 1.05 |
     | random0 | MLP | 13.4M | 43.2/34.8 | 39.0 [34.8, 43.4] | 1.28 [0.95, 1.88] | above | 1.31 | 2.09 |
     | random0 | conv | 11.5M | 6.6/34.4 | 20.5 [17.3, 23.8] | 0.67 [0.49, 1.00] | below | 1.33 | 1.30 |
     | random3 | MLP | 14.6M | 20.8/25.0 | 22.9 [20.4, 25.4] | 0.73 [0.62, 0.85] | below | 0.78 | 1.34 |
@@ -224,10 +225,18 @@ Read in human_aware_rl (master: `ppo/ppo.py`'s defaults, `experiments/ppo_{bc,sp
     11.5M) and 1.33 (final), random3 1.21 (best, 12.4M) and 0.86 (final), while self-play's own curve stays flat
     (about 9-10 soups a game from 2M samples on random0 and 4M on random3, both plateaued). One run's score with
     H_proxy moves by 0.2-0.7x of 2019's cell between two checkpoints 3.5M samples apart whose self-play is the
-    same: with one training seed, within or outside 20 % is decided by which checkpoint is scored. With the conv net and 2019's
-    checkpoint it is 1 of 3 layouts within 20 % (cramped_room), with its final model 2 of 3 (cramped_room,
-    random3). Training cost: 4,111 s (cramped_room, 12M samples, beside two MLP runs), 5,382 s (random0, 15M) and
-    7,289 s (random3, 16M), the last two beside one other conv run (2.8k and 2.2k samples/s).
+    same: with one training seed, within or outside 20 % is decided by which checkpoint is scored. On
+    asymmetric_advantages both checkpoints are within 20 % (1.14 at 13.6M, 1.08 final); with itself the best one
+    makes 23.6 soups a game (2.83x 2019's SP+SP, the MLP's 2.87x). On coordination_ring the conv net's best
+    checkpoint (12.9M) makes 10 soups in each of 100 games with itself (200.0, 1.05x 2019's SP+SP; its evaluations
+    of 16 games averaged 5.6-10.0 from 2M samples on) and plays badly with H_proxy at both checkpoints (0.57
+    and 0.53; the MLP's were 1.10 and 0.81): near the lowest of 2019's five seeds there (40.8). Over the five
+    layouts, the conv net with 2019's checkpoint is within 20 % on 2 of 5 (cramped_room, asymmetric_advantages), with
+    its final model on 3 of 5 (and random3); the MLP with the best checkpoint also on 2 of 5. Training cost: 4,111 s
+    (cramped_room, 12M samples, beside two MLP runs), 5,382 s (random0, 15M), 7,289 s (random3, 16M), 7,928 s
+    (asymmetric_advantages, 14M) and 8,226 s (coordination_ring, 20M), the last four beside one other conv run
+    (2.2k-2.8k samples/s; asymmetric_advantages and coordination_ring were stopped and resumed from their resume
+    files, 1.5M and 7.5M samples in, and ran beside a third process for part of the time).
 
     2019's own seeds are as far apart. Their five PPO_SP seeds with H_proxy (mean of seats, `reference.py`): one
     seed lies within 20 % of the mean of the other four on 5, 4, 2, 3 and 3 of 5 seeds (cramped_room,
@@ -237,8 +246,8 @@ Read in human_aware_rl (master: `ppo/ppo.py`'s defaults, `experiments/ppo_{bc,sp
     five-seed mean in 10, 10, 8, 8 and 10 of the 10 triples (probability about 0.96 of 4 of 5). The target can be
     judged on three seeds a layout, not on one: one seed of 2019's full protocol misses it about half the time.
 
-    Not finished: the conv net on asymmetric_advantages and coordination_ring (they resume from their last resume
-    file: `--list` says how far). Defined and not yet run: `settings_2019_ppo`, the conv net and best checkpoint
+    Under way: seeds 1 and 2 of the conv net on every layout (`--seeds 1 2`, two runs at a time; `--list` says how
+    far a stopped one got). Defined and not yet run: `settings_2019_ppo`, the conv net and best checkpoint
     with 2019's self-play PPO hyperparameters (item 5: 12,000 game steps an update, 8 epochs, minibatches of 2,000
     game steps, each layout's learning rate and value coefficient, lambda 0.98, clip 0.05, gradient norm 0.1), the
     one part of 2019's protocol these variants still leave out. What the table's PPO_SP takes from these is one
