@@ -142,6 +142,12 @@ def test_partner_trains_every_run_with_it_and_keeps_the_rest_of_the_yaml(tmp_pat
         ]
 
 
+def test_a_partner_a_game_has_not_is_a_clear_error(tmp_path):
+    result = _frontiers_cli("--games", "Tag", "--partner", "bc_pool", "--out", str(tmp_path), "--list")
+    assert result.returncode == 1 and "--partner 'bc_pool' does not fit Tag" in result.stderr
+    assert "novice" in result.stderr  # the game's own error names what it has
+
+
 @pytest.mark.parametrize(
     ("args", "message"),
     [

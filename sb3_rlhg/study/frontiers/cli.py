@@ -38,6 +38,20 @@ from sb3_rlhg.study.publish import IMAGES, publish, write_page
 from sb3_rlhg.study.runs import ROOT
 
 
+def check_partner(games: list[str], partner: str) -> None:
+    """``--partner``: a partner every game of ``games`` can play with (by name, as its env's ``partner``)."""
+    import gymnasium as gym
+
+    import wrappers  # noqa: F401  (registers the ids)
+    from sb3_rlhg.study.runs import GAMES
+
+    for game in games:
+        try:
+            gym.make(GAMES[game]["env"], partner=partner).close()
+        except (ValueError, TypeError) as error:
+            raise SystemExit(f"error: --partner {partner!r} does not fit {game}: {error}") from None
+
+
 def check_pretrained(runs: list) -> None:
     """Every game's committed pi_0 is there (every continuation starts from it)."""
     for run in runs:
@@ -102,6 +116,8 @@ def main(argv: list[str] | None = None) -> None:
     if args.partner is not None and args.publish:
         parser.error(f"--partner {args.partner} with --publish: the published runs train with the YAML's partners")
     runs = plan.plan(args.games, args.seeds, tuple(args.alphas), tuple(args.methods), tuple(args.retentions), args.steps)
+    if args.partner is not None:
+        check_partner(args.games, args.partner)
     runs = plan.with_partner(runs, args.partner)
     if not (args.list or args.summarize_only):
         check_pretrained(runs)
