@@ -63,11 +63,51 @@ def _recipe(layout: str, args: argparse.Namespace) -> tuple[dict[str, Any], int,
     return recipe, epochs, {"recipe": args.recipe, **recipe, "n_epochs": epochs, "patience": args.patience}
 
 
+def _train_clone(
+    layout: str, name: str, own: str, other: str, demos: dict, seed: int, args: argparse.Namespace, with_seed: bool = False
+) -> dict[str, Any]:
+    """Behaviour-clone the ``own`` split's demonstrations with ``seed``, save ``<out-dir>/<layout>/<name>.zip`` and
+    return its report entry (agreement on held-out ``own`` seat-episodes and on all ``other`` trials)."""
+    from sb3_rlhg.demos.cloning import behaviour_clone, save_clone
+
+    recipe, epochs, training = _recipe(layout, args)
+    result = behaviour_clone(
+        demos[own],
+        net_arch=[int(x) for x in args.net_arch.split(",")],
+        n_epochs=epochs,
+        patience=args.patience,
+        class_weights=None if args.class_weights == "none" else "balanced",
+        seed=seed,
+        progress_bar=not args.no_progress,
+        **recipe,
+    )
+    path = save_clone(args.out_dir / layout / f"{name}.zip", result)
+    summary = result.summary()
+    entry = {
+        "trained_on": own,
+        **({"seed": seed} if with_seed else {}),
+        "n_train_episodes": summary["n_train_episodes"],
+        "n_val_episodes": summary["n_val_episodes"],
+        "val_accuracy": summary["val_accuracy"],
+        "val_balanced_accuracy": summary["val_balanced_accuracy"],
+        f"{other}_accuracy": _agreement(result.policy, demos[other]),
+        "best_epoch": summary["best_epoch"],
+        "training": training,
+        # relative to report.json's folder, so a committed report holds no machine's paths
+        "path": path.name,
+    }
+    print(
+        f"[{layout}] {name}: trained on {own} ({summary['n_train_episodes']} seat-episodes), "
+        f"held-out agreement {summary['val_accuracy']:.3f} on {summary['n_val_episodes']} {own} seat-episodes, "
+        f"{entry[f'{other}_accuracy']:.3f} on all {other} trials -> {path}"
+    )
+    return entry
+
+
 def clone_layout(layout: str, args: argparse.Namespace) -> dict[str, Any]:
     """Build, save and evaluate BC and H_proxy for one layout; return the report."""
     import numpy as np
 
-    from sb3_rlhg.demos.cloning import behaviour_clone, save_clone
     from sb3_rlhg.demos.overcooked_trials import load_trials, pool_seats, trials_to_demonstrations
     from sb3_rlhg.files import write_json_atomic
     from wrappers.overcooked import play_pair
@@ -95,39 +135,10 @@ def clone_layout(layout: str, args: argparse.Namespace) -> dict[str, Any]:
             "score_mean": float(scores.mean()),
             "soups_per_horizon": float((scores / 5 / steps).mean() * args.horizon),
         }
-    net_arch = [int(x) for x in args.net_arch.split(",")]
     paths = {}
-    recipe, epochs, training = _recipe(layout, args)
     for name, own, other in (("bc", "train", "test"), ("h_proxy", "test", "train")):
-        result = behaviour_clone(
-            demos[own],
-            net_arch=net_arch,
-            n_epochs=epochs,
-            patience=args.patience,
-            class_weights=None if args.class_weights == "none" else "balanced",
-            seed=args.seed,
-            progress_bar=not args.no_progress,
-            **recipe,
-        )
-        paths[name] = save_clone(out_dir / f"{name}.zip", result)
-        summary = result.summary()
-        report["clones"][name] = {
-            "trained_on": own,
-            "n_train_episodes": summary["n_train_episodes"],
-            "n_val_episodes": summary["n_val_episodes"],
-            "val_accuracy": summary["val_accuracy"],
-            "val_balanced_accuracy": summary["val_balanced_accuracy"],
-            f"{other}_accuracy": _agreement(result.policy, demos[other]),
-            "best_epoch": summary["best_epoch"],
-            "training": training,
-            # relative to report.json's folder, so a committed report holds no machine's paths
-            "path": paths[name].name,
-        }
-        print(
-            f"[{layout}] {name}: trained on {own} ({summary['n_train_episodes']} seat-episodes), "
-            f"held-out agreement {summary['val_accuracy']:.3f} on {summary['n_val_episodes']} {own} seat-episodes, "
-            f"{report['clones'][name][f'{other}_accuracy']:.3f} on all {other} trials -> {paths[name]}"
-        )
+        report["clones"][name] = _train_clone(layout, name, own, other, demos, args.seed, args)
+        paths[name] = out_dir / report["clones"][name]["path"]
     for pair in (("bc", "bc"), ("bc", "h_proxy")):
         players = {
             seat: ClonePartner.load(str(paths[name]), deterministic=False, stuck_time=args.stuck_time)
@@ -156,12 +167,10 @@ def add_bc_seeds(layout: str, args: argparse.Namespace) -> dict[str, Any]:
     members of a partner pool) beside the clones in ``<out-dir>/<layout>/``, and add them to its report."""
     import json
 
-    from sb3_rlhg.demos.cloning import behaviour_clone, save_clone
     from sb3_rlhg.demos.overcooked_trials import load_trials, pool_seats, trials_to_demonstrations
     from sb3_rlhg.files import write_json_atomic
 
-    out_dir = args.out_dir / layout
-    report_path = out_dir / "report.json"
+    report_path = args.out_dir / layout / "report.json"
     if not report_path.is_file():
         raise FileNotFoundError(f"--add-bc-seeds adds to {report_path}, which does not exist: build the clones first")
     report = json.loads(report_path.read_text())
@@ -173,34 +182,8 @@ def add_bc_seeds(layout: str, args: argparse.Namespace) -> dict[str, Any]:
     for split in ("train", "test"):
         trials = load_trials(split, layout, path=getattr(args, f"{split}_data"))[: args.trials]
         demos[split] = pool_seats(trials_to_demonstrations(trials, max_cycles=args.horizon, **settings))
-    recipe, epochs, training = _recipe(layout, args)
     for seed in args.add_bc_seeds:
-        name = f"bc_seed{seed}"
-        result = behaviour_clone(
-            demos["train"],
-            net_arch=[int(x) for x in args.net_arch.split(",")],
-            n_epochs=epochs,
-            patience=args.patience,
-            class_weights=None if args.class_weights == "none" else "balanced",
-            seed=seed,
-            progress_bar=not args.no_progress,
-            **recipe,
-        )
-        path = save_clone(out_dir / f"{name}.zip", result)
-        summary = result.summary()
-        report["clones"][name] = {
-            "trained_on": "train",
-            "seed": seed,
-            "n_train_episodes": summary["n_train_episodes"],
-            "n_val_episodes": summary["n_val_episodes"],
-            "val_accuracy": summary["val_accuracy"],
-            "val_balanced_accuracy": summary["val_balanced_accuracy"],
-            "test_accuracy": _agreement(result.policy, demos["test"]),
-            "best_epoch": summary["best_epoch"],
-            "training": training,
-            "path": path.name,
-        }
-        print(f"[{layout}] {name}: held-out agreement {summary['val_accuracy']:.3f} -> {path}")
+        report["clones"][f"bc_seed{seed}"] = _train_clone(layout, f"bc_seed{seed}", "train", "test", demos, seed, args, True)
     write_json_atomic(report_path, report)
     return report
 
