@@ -210,8 +210,8 @@ class PartnerPool:
 
     Training with a pool of partners (e.g. behaviour clones of the same people trained from other seeds) keeps the
     agent from fitting the habits of one model of a human, which another model of them (an evaluation partner)
-    does not share. The draw uses the pool's own generator, seeded by :meth:`reset` as every partner is, so a seeded
-    sequence of episodes has the same partners.
+    does not share. The draw is seeded by :meth:`reset`'s seed, as every partner's sampling is, so a seeded sequence
+    of episodes has the same partners.
 
     :param partners: the partners (each ``partner(obs, info) -> action`` with ``reset(seed)``), at least one
     :param names: a name for each, for ``repr`` and :attr:`current_name` (default: their ``repr``)
@@ -229,7 +229,6 @@ class PartnerPool:
         self.names = [repr(p) for p in self.partners] if names is None else [str(n) for n in names]
         if len(self.names) != len(self.partners):
             raise ValueError(f"PartnerPool got {len(self.partners)} partners but {len(self.names)} names")
-        self.rng = np.random.default_rng()
         self.index = 0
 
     @property
@@ -249,8 +248,7 @@ class PartnerPool:
 
     def reset(self, seed: int | None = None) -> None:
         """Draw this episode's partner and reset it (with a seed derived from ``seed``)."""
-        self.rng = np.random.default_rng(seed)
-        self.index = int(self.rng.integers(len(self.partners)))
+        self.index = int(np.random.default_rng(seed).integers(len(self.partners)))
         self.current.reset(None if seed is None else seed + 1)
 
     def fresh(self) -> PartnerPool:
