@@ -162,6 +162,10 @@ def clone_layout(layout: str, args: argparse.Namespace) -> dict[str, Any]:
     return report
 
 
+class CloneReportError(ValueError):
+    """The clones a report describes were built with other settings than the ones given to add to them."""
+
+
 def add_bc_seeds(layout: str, args: argparse.Namespace) -> dict[str, Any]:
     """Train BC again from the train trials with each seed of ``args.add_bc_seeds`` (``bc_seed<k>.zip``, the
     members of a partner pool) beside the clones in ``<out-dir>/<layout>/``, and add them to its report."""
@@ -177,7 +181,7 @@ def add_bc_seeds(layout: str, args: argparse.Namespace) -> dict[str, Any]:
     settings = {"observation": args.observation, "counter_goals": args.counter_goals}
     built = {key: report["settings"][key] for key in settings}
     if built != settings:
-        raise ValueError(f"{report_path} was built with {built}, not {settings}: pass the same settings")
+        raise CloneReportError(f"{report_path} was built with {built}, not {settings}: pass the same settings")
     demos = {}
     for split in ("train", "test"):
         trials = load_trials(split, layout, path=getattr(args, f"{split}_data"))[: args.trials]
@@ -233,5 +237,5 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     try:
         build = clone_layout if args.add_bc_seeds is None else add_bc_seeds
         return {layout: build(layout, args) for layout in layouts}
-    except (HumanDataError, FileNotFoundError) as error:
+    except (HumanDataError, FileNotFoundError, CloneReportError) as error:
         raise SystemExit(f"error: {error}") from error

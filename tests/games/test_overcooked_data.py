@@ -178,6 +178,8 @@ def test_clone_script_builds_bc_and_h_proxy(tmp_path):
         assert weights != zipfile.ZipFile(tmp_path / "random0" / "bc.zip").read("policy.pth")
     with pytest.raises(SystemExit, match=r"error: --add-bc-seeds adds to .*random3/report\.json, which does not exist"):
         main([*quick[:1], "random3", *quick[2:], "--add-bc-seeds", "1"])
+    with pytest.raises(SystemExit, match=r"error: .*random0/report\.json was built with .*'featurized'.*, not .*'lossless'"):
+        main([*quick, "--observation", "lossless", "--add-bc-seeds", "1"])
 
 
 def test_bad_data_files_and_names(tmp_path):
