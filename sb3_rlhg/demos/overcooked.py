@@ -3,7 +3,8 @@
     python scripts/clone_overcooked_humans.py --layout cramped_room --out-dir runs/overcooked_clones
 
 The clones of every layout built with the defaults are committed (package data): ``--layout all --out-dir
-wrappers/overcooked/models`` rebuilds them (the same seed gives the same weights and report), and the env
+wrappers/overcooked/models`` rebuilds them (the same seed gives the same weights and report on one machine; another
+CPU's float kernels can move the weights in the last digits), and the env
 plays with them by name (``partner="bc"`` / ``"h_proxy"``, see :class:`wrappers.overcooked.OvercookedGame`).
 
 For each layout: every human trial is replayed through ``rlhg/Overcooked-<layout>-v0``'s game (an
