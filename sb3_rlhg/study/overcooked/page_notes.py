@@ -189,13 +189,13 @@ Read in human_aware_rl (master: `ppo/ppo.py`'s defaults, `experiments/ppo_{bc,sp
     seeing its features), and is scored from its best checkpoint too. The same commands as the item above with
     `--train-variant settings_2019_best` (or `settings_2019_conv`), scored into `runs/sp_2019_best.json`; cells in
     `results/overcooked_benchmark_sp_2019_steps.json`. Seed 0 of every layout and seed 1 of
-    asymmetric_advantages and cramped_room; the conv net, seed 0, on every layout; two or three runs at a time, one
-    torch thread each, load average 2-3.
+    asymmetric_advantages and cramped_room; the conv net, seed 0 on every layout and seeds 1 and 2 on cramped_room;
+    two or three runs at a time, one torch thread each, load average 2-3.
 
     | layout | agent | best at (samples, per seed) | seat0/seat1 | mean of seats | ratio | within 20 % | final's | SP+SP |
     |---|---|---|---|---|---|---|---|---|
     | cramped_room | MLP | 9.2M, 7.7M | 141.6/145.2 | 143.4 [136.6, 149.5] | 1.38 [1.26, 1.51] | above | 1.29 | 1.29 |
-    | cramped_room | conv | 6.9M | 88.6/83.4 | 86.0 [80.8, 91.2] | 0.83 [0.75, 0.91] | yes | 1.04 | 1.22 |
+    | cramped_room | conv | 6.9M, 10.0M, 10.0M | 102.4/100.3 | 101.3 [86.7, 113.4] | 0.97 [0.83, 1.12] | yes | 1.01 | 1.21 |
     | asymmetric_advantages | MLP | 1.5M, 2.8M | 29.5/107.8 | 68.7 [60.4, 77.6] | 0.98 [0.72, 1.45] | yes | 1.00 | 2.87 |
     | asymmetric_advantages | conv | 13.6M | 45.2/115.4 | 80.3 [71.0, 89.9] | 1.14 [0.85, 1.69] | yes | 1.08 | 2.83 |
     | coordination_ring | MLP | 3.9M | 78.4/74.6 | 76.5 [73.2, 79.9] | 1.10 [0.89, 1.42] | yes | 0.81 | 1.14 |
@@ -246,8 +246,16 @@ Read in human_aware_rl (master: `ppo/ppo.py`'s defaults, `experiments/ppo_{bc,sp
     five-seed mean in 10, 10, 8, 8 and 10 of the 10 triples (probability about 0.96 of 4 of 5). The target can be
     judged on three seeds a layout, not on one: one seed of 2019's full protocol misses it about half the time.
 
-    Under way: seeds 1 and 2 of the conv net on every layout (`--seeds 1 2`, two runs at a time; `--list` says how
-    far a stopped one got). Defined and not yet run: `settings_2019_ppo`, the conv net and best checkpoint
+    Three seeds of the conv net on cramped_room (2026-12-24; seeds 1 and 2 resumed once from their resume files,
+    scored with `--seeds 0 1 2`, collect only): best checkpoints at 6.9M, 10.0M and 10.0M samples score 86.0, 103.9
+    and 114.1 with H_proxy (mean of seats), 101.3 [86.7, 113.4] over the three, 0.97 [0.83, 1.12] of 2019's 104.0;
+    their final models 107.9, 102.6 and 104.4 (1.01). With itself each makes 238-242 (1.21x 2019's SP+SP). Seed 0
+    was the lowest of the three: on this layout one seed understated the conv net by 0.14 of 2019's cell. Training:
+    3,672 s and 3,735 s a run (seeds 1 and 2, 12M samples, two at a time, load average 2.0; each includes about 18
+    minutes of being paused, so about 2,600-2,650 s of training).
+
+    Under way: seeds 1 and 2 of the conv net on the four other layouts (`--seeds 1 2`, two runs at a time; `--list`
+    says how far a stopped one got). Defined and not yet run: `settings_2019_ppo`, the conv net and best checkpoint
     with 2019's self-play PPO hyperparameters (item 5: 12,000 game steps an update, 8 epochs, minibatches of 2,000
     game steps, each layout's learning rate and value coefficient, lambda 0.98, clip 0.05, gradient norm 0.1), the
     one part of 2019's protocol these variants still leave out. What the table's PPO_SP takes from these is one
