@@ -189,8 +189,8 @@ Read in human_aware_rl (master: `ppo/ppo.py`'s defaults, `experiments/ppo_{bc,sp
     seeing its features), and is scored from its best checkpoint too. The same commands as the item above with
     `--train-variant settings_2019_best` (or `settings_2019_conv`), scored into `runs/sp_2019_best.json`; cells in
     `results/overcooked_benchmark_sp_2019_steps.json`. Seed 0 of every layout and seed 1 of
-    asymmetric_advantages and cramped_room; the conv net, seed 0 on every layout and seeds 1 and 2 on cramped_room;
-    two or three runs at a time, one torch thread each, load average 2-3.
+    asymmetric_advantages and cramped_room; the conv net, seed 0 on every layout and seeds 1 and 2 on cramped_room and
+    random0; two or three runs at a time, one torch thread each, load average 2-3.
 
     | layout | agent | best at (samples, per seed) | seat0/seat1 | mean of seats | ratio | within 20 % | final's | SP+SP |
     |---|---|---|---|---|---|---|---|---|
@@ -201,7 +201,7 @@ Read in human_aware_rl (master: `ppo/ppo.py`'s defaults, `experiments/ppo_{bc,sp
     | coordination_ring | MLP | 3.9M | 78.4/74.6 | 76.5 [73.2, 79.9] | 1.10 [0.89, 1.42] | yes | 0.81 | 1.14 |
     | coordination_ring | conv | 12.9M | 38.6/40.6 | 39.6 [37.1, 42.2] | 0.57 [0.46, 0.74] | below | 0.53 | 1.05 |
     | random0 | MLP | 13.4M | 43.2/34.8 | 39.0 [34.8, 43.4] | 1.28 [0.95, 1.88] | above | 1.31 | 2.09 |
-    | random0 | conv | 11.5M | 6.6/34.4 | 20.5 [17.3, 23.8] | 0.67 [0.49, 1.00] | below | 1.33 | 1.30 |
+    | random0 | conv | 11.5M, 14.5M, 10.2M | 6.7/47.7 | 27.2 [20.8, 32.4] | 0.89 [0.61, 1.34] | yes | 1.16 | 1.31 |
     | random3 | MLP | 14.6M | 20.8/25.0 | 22.9 [20.4, 25.4] | 0.73 [0.62, 0.85] | below | 0.78 | 1.34 |
     | random3 | conv | 12.4M | 37.0/39.2 | 38.1 [35.4, 40.8] | 1.21 [1.06, 1.40] | above | 0.86 | 1.48 |
 
@@ -246,16 +246,24 @@ Read in human_aware_rl (master: `ppo/ppo.py`'s defaults, `experiments/ppo_{bc,sp
     five-seed mean in 10, 10, 8, 8 and 10 of the 10 triples (probability about 0.96 of 4 of 5). The target can be
     judged on three seeds a layout, not on one: one seed of 2019's full protocol misses it about half the time.
 
-    Three seeds of the conv net on cramped_room (2026-12-24; seeds 1 and 2 resumed once from their resume files,
-    scored with `--seeds 0 1 2`, collect only): best checkpoints at 6.9M, 10.0M and 10.0M samples score 86.0, 103.9
-    and 114.1 with H_proxy (mean of seats), 101.3 [86.7, 113.4] over the three, 0.97 [0.83, 1.12] of 2019's 104.0;
-    their final models 107.9, 102.6 and 104.4 (1.01). With itself each makes 238-242 (1.21x 2019's SP+SP). Seed 0
-    was the lowest of the three: on this layout one seed understated the conv net by 0.14 of 2019's cell. Training:
-    3,672 s and 3,735 s a run (seeds 1 and 2, 12M samples, two at a time, load average 2.0; each includes about 18
-    minutes of being paused, so about 2,600-2,650 s of training).
+    Three seeds of the conv net on cramped_room and random0 (2026-12-24; cramped_room's seeds 1 and 2 resumed once
+    from their resume files; scored with `--seeds 0 1 2`, collect only). cramped_room: best checkpoints at 6.9M,
+    10.0M and 10.0M samples score 86.0, 103.9 and 114.1 with H_proxy (mean of seats), 101.3 [86.7, 113.4] over the
+    three, 0.97 [0.83, 1.12] of 2019's 104.0; their final models 107.9, 102.6 and 104.4 (1.01). With itself each
+    makes 238-242 (1.21x 2019's SP+SP). random0: best checkpoints at 11.5M, 14.5M and 10.2M score 20.5, 30.4 and
+    30.7, 27.2 [20.8, 32.4] over the three, 0.89 [0.61, 1.34] of 2019's 30.6; their final models 40.5, 29.5 and
+    36.5 (1.16); with itself 198-200 (1.31x). Both seats as 2019's: the cook on the left (seat 0) of random0 makes
+    4.6-8.8 with H_proxy (2019: 23.2), the one on the right 34.4-56.8 (2019: 37.9). On both layouts seed 0 was the
+    lowest of the three (by 0.14 and 0.22 of 2019's cell): one seed understated the conv net, and both layouts are
+    within 20 % over three seeds, at the best checkpoint and at the final model. Seed 1 of random0 had not plateaued
+    (last quarter +3.3 %; seeds 0 and 2 -0.9 % and -1.5 %). Training: cramped_room 3,672 s and 3,735 s a run (12M
+    samples; each includes about 18 minutes of being paused, so about 2,600-2,650 s of training), random0 3,953 s
+    and 4,509 s (15M), two at a time, one torch thread each, load average 2.0-2.4.
 
-    Under way: seeds 1 and 2 of the conv net on the four other layouts (`--seeds 1 2`, two runs at a time; `--list`
-    says how far a stopped one got). Defined and not yet run: `settings_2019_ppo`, the conv net and best checkpoint
+    Under way: seeds 1 and 2 of the conv net on the three other layouts (`--seeds 1 2`, two runs at a time; `--list`
+    says how far a stopped one got). With three seeds where they have finished and seed 0 elsewhere, the conv net's
+    best checkpoint is within 20 % on 3 of 5 (cramped_room, random0, asymmetric_advantages). Defined and not yet
+    run: `settings_2019_ppo`, the conv net and best checkpoint
     with 2019's self-play PPO hyperparameters (item 5: 12,000 game steps an update, 8 epochs, minibatches of 2,000
     game steps, each layout's learning rate and value coefficient, lambda 0.98, clip 0.05, gradient norm 0.1), the
     one part of 2019's protocol these variants still leave out. What the table's PPO_SP takes from these is one
