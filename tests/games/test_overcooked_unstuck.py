@@ -4,6 +4,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
+from wrappers import NoisyPartner
 from wrappers.overcooked import clone_path
 from wrappers.overcooked.env import OvercookedParallelEnv
 from wrappers.overcooked.game import UNSTUCK_TIME
@@ -123,8 +124,6 @@ def test_each_env_of_a_vec_env_gets_its_own_copy_of_an_unblocking_clone():
         env.step(np.zeros(2, dtype=np.int64))
     seats = [inner.embedded.partner for inner in env.get_attr("unwrapped")]
     assert seats[0].history is not seats[1].history and all(len(s.history) == UNSTUCK_TIME + 1 for s in seats)
-    from wrappers import NoisyPartner
-
     noisy = NoisyPartner(clone, 0.25, 6)  # a noisier unblocking clone is copied with the clone it perturbs
     env = make_vec_env("rlhg/Overcooked-cramped_room-v0", n_envs=2, env_kwargs={"partner": noisy})
     seats = [inner.embedded.partner for inner in env.get_attr("unwrapped")]
