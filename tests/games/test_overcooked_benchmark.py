@@ -61,6 +61,29 @@ def test_games_are_reproducible_and_the_statistics_bracket_the_mean():
     assert narrow[1] - narrow[0] < ratio["ci"][1] - ratio["ci"][0]  # 2019's uncertainty widens the ratio's CI
 
 
+def test_self_play_games_played_at_once_take_the_same_actions_as_one_game_at_a_time(monkeypatch):
+    from wrappers.overcooked.env import OvercookedParallelEnv
+    from wrappers.partners.policy import PolicyPartner
+
+    policy = PolicyPartner.load("zoo_configs/pretrained/rlhg-Overcooked-cramped_room-v0.zip").policy
+    actions: dict[int, list] = {}  # each env's actions, envs in the order they first stepped
+    step = OvercookedParallelEnv.step
+
+    def logged(env, joint):
+        actions.setdefault(id(env), []).append(dict(joint))
+        return step(env, joint)
+
+    monkeypatch.setattr(OvercookedParallelEnv, "step", logged)
+    players = (PolicyPartner(policy, deterministic=False), PolicyPartner(policy, deterministic=False))
+    one_by_one = pairings.play_games("cramped_room", players, n_games=3, seed=7, horizon=200)
+    (sequential,), actions = list(actions.values()), {}
+    at_once = pairings.play_self_play_games(policy, "cramped_room", 3, seed=7, horizon=200)
+    assert [len(game) for game in actions.values()] == [200, 200, 200]
+    assert sum(actions.values(), []) == sequential  # the same draws, game for game
+    assert np.array_equal(at_once, one_by_one) and at_once.sum() > 0  # the committed pi_0 cooks with itself
+    assert len({json.dumps(game) for game in actions.values()}) == 3  # each game its own seeds
+
+
 def test_the_benchmark_writes_cells_resumes_and_writes_the_page(tmp_path, capsys):
     out, page = tmp_path / "bench.json", tmp_path / "bench.md"
     argv = ["--layout", "random0", "--variant", "as_2019", "--games", "2", "--out", str(out), "--page", str(page)]

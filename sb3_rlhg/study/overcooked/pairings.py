@@ -87,6 +87,45 @@ def play_games(
     return rewards
 
 
+def play_self_play_games(
+    policy: Any, layout: str, n_games: int, seed: int, horizon: int = 400, observation: str = "featurized"
+) -> np.ndarray:
+    """:func:`play_games` of an SB3 ``policy`` with itself, both seats sampling (two
+    :class:`wrappers.partners.policy.PolicyPartner` over it), with the same seeds and draws, all games at once.
+
+    One forward pass a step for every game and seat: self-play's periodic evaluation spent most of its time in
+    single-observation forward passes of the conv net. A batched pass may round a probability differently in its
+    last bit, so a draw can differ from :func:`play_games`'s only on a tie that close.
+
+    :return: ``(n_games,)`` reward per game, 20 a soup
+    """
+    import torch as th
+
+    from wrappers.overcooked.env import OvercookedParallelEnv
+
+    policy = getattr(policy, "policy", policy)
+    policy.set_training_mode(False)
+    envs = [OvercookedParallelEnv(layout, horizon=horizon, observation=observation) for _ in range(n_games)]
+    samplers = [[np.random.default_rng(seed + 1000 * game + k) for k in range(len(SEATS))] for game in range(n_games)]
+    obs = [env.reset(seed=seed + game)[0] for game, env in enumerate(envs)]
+    soups = np.zeros(n_games)
+    while playing := [game for game, env in enumerate(envs) if env.agents]:
+        batch = np.stack([np.asarray(obs[game][seat], dtype=np.float32) for game in playing for seat in SEATS])
+        with th.no_grad():
+            probs = policy.get_distribution(policy.obs_to_tensor(batch)[0]).distribution.probs.cpu().numpy()
+        probs = probs.astype(np.float64).reshape(len(playing), len(SEATS), -1)
+        for row, game in enumerate(playing):
+            actions = {
+                seat: int(sampler.choice(probs.shape[-1], p=p / p.sum()))
+                for seat, sampler, p in zip(SEATS, samplers[game], probs[row], strict=True)
+            }
+            obs[game] = envs[game].step(actions)[0]
+            soups[game] += sum(envs[game].last_events["soup_delivery"])
+    for env in envs:
+        env.close()
+    return SOUP_REWARD * soups
+
+
 def start_state(env: Any, positions: tuple[tuple[int, int], ...]) -> Any:
     """The layout's start state (nothing held, facing north) with the players at ``positions``."""
     start = env.mdp.get_standard_start_state()

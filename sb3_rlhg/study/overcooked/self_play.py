@@ -65,11 +65,9 @@ def self_play_settings(config: pathlib.Path, layout: str, variant: dict | None =
 def self_play_games(policy: object, layout: str, games: int, seed: int, observation: str = "featurized") -> np.ndarray:
     """``games`` games of ``policy`` (sampling, seeing ``observation``) with itself; the team's reward per game (20 a
     soup)."""
-    from sb3_rlhg.study.overcooked.pairings import play_games
-    from wrappers.partners.policy import PolicyPartner
+    from sb3_rlhg.study.overcooked.pairings import play_self_play_games
 
-    players = (PolicyPartner(policy, deterministic=False), PolicyPartner(policy, deterministic=False))
-    return play_games(layout, players, games, seed, observation=observation)
+    return play_self_play_games(policy, layout, games, seed, observation=observation)
 
 
 def observation(variant: dict | None) -> str:
