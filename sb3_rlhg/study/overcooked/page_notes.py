@@ -261,7 +261,12 @@ Read in human_aware_rl (master: `ppo/ppo.py`'s defaults, `experiments/ppo_{bc,sp
     and 4,509 s (15M), two at a time, one torch thread each, load average 2.0-2.4.
 
     Under way: seeds 1 and 2 of the conv net on the three other layouts (`--seeds 1 2`, two runs at a time; `--list`
-    says how far a stopped one got). With three seeds where they have finished and seed 0 elsewhere, the conv net's
+    says how far a stopped one got). From 2026-12-24 17:40 UTC the runs that start or resume play self-play's
+    periodic evaluation (16 games every 100k samples) all at once, one forward pass a step for every game and seat
+    (`pairings.play_self_play_games`: the same seeds and draws as one game at a time, checked action for action in
+    the tests and game for game on the committed SP+SP cells of random0's conv run and coordination_ring's MLP run);
+    that evaluation took about a fifth of a conv run's time (py-spy on a random3 run), so those runs' `seconds` are
+    not comparable with the runs before. With three seeds where they have finished and seed 0 elsewhere, the conv net's
     best checkpoint is within 20 % on 3 of 5 (cramped_room, random0, asymmetric_advantages). Defined and not yet
     run: `settings_2019_ppo`, the conv net and best checkpoint
     with 2019's self-play PPO hyperparameters (item 5: 12,000 game steps an update, 8 epochs, minibatches of 2,000
