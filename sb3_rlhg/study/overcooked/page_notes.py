@@ -271,8 +271,13 @@ Read in human_aware_rl (master: `ppo/ppo.py`'s defaults, `experiments/ppo_{bc,sp
     run: `settings_2019_ppo`, the conv net and best checkpoint
     with 2019's self-play PPO hyperparameters (item 5: 12,000 game steps an update, 8 epochs, minibatches of 2,000
     game steps, each layout's learning rate and value coefficient, lambda 0.98, clip 0.05, gradient norm 0.1), the
-    one part of 2019's protocol these variants still leave out. What the table's PPO_SP takes from these is one
-    decision for all five layouts, on three seeds each, never a choice per layout by the H_proxy score.
-  - The recipe is kept. Taking `settings_2019` would be one decision for all five layouts, from 2019's code; never a
-    choice per layout by the H_proxy score, which would tune on the partner that scores it.
+    one part of 2019's protocol these variants still leave out.
+  - Which PPO_SP the table shows, decided on 2026-12-24 before seeds 1 and 2 of random3, asymmetric_advantages and
+    coordination_ring had finished (seed 0 of every layout and three seeds of two had been scored): once every layout
+    has three seeds, the table's PPO_SP becomes `settings_2019_conv` at its best checkpoint on all five layouts,
+    whatever it scores there, because of the variants run it leaves out the least of 2019's protocol (network and
+    observation, checkpoint, entropy bonus, shaping, steps); the recipe's MLP cells move beside the other variants.
+    Should `settings_2019_ppo` later have three seeds on every layout, it replaces it by the same rule. Never a
+    choice per layout by the H_proxy score, which would tune on the partner that scores it. Until then the table
+    keeps the recipe (the MLP, 3M samples).
 """
