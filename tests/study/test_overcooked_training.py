@@ -297,6 +297,33 @@ def test_the_cli_lists_resumable_commands_and_writes_the_cells_and_the_page(trai
     assert (page.parent / "images" / "overcooked_ppo_curves.png").stat().st_size > 0
 
 
+def test_the_table_shows_the_ppo_sp_agent_chosen_for_it_until_another_is_chosen(trained, tmp_path, capsys):
+    out, _ = trained
+    results_path, page = tmp_path / "r.json", tmp_path / "page.md"
+    args = ["--layout", "random0", "--seeds", "0", "--methods", "ppo_sp", "--train-out", str(out), "--out", str(results_path)]
+    args += ["--page-only", "--page", str(page)]
+    recipe = cli.main(args)["layouts"]["random0"]["ppo_sp+h_proxy"]
+    saved = json.loads(results_path.read_text())
+    assert saved["headline_ppo_sp"] == "ppo_sp" and "The agent:" not in page.read_text()
+    variant = json.loads(json.dumps(saved["ppo"]["layouts"]["random0"]["ppo_sp+h_proxy"]))  # a variant's cells
+    variant["mean_of_seats"]["mean"] = recipe["mean_of_seats"]["mean"] + 60.0
+    saved["ppo"]["layouts"]["random0"]["ppo_sp_settings_2019_conv+h_proxy"] = variant
+    results_path.write_text(json.dumps(saved))
+
+    shown = cli.main([*args, "--headline-ppo-sp", "ppo_sp_settings_2019_conv"])["layouts"]["random0"]
+    assert shown["ppo_sp+h_proxy"]["mean_of_seats"]["mean"] == pytest.approx(recipe["mean_of_seats"]["mean"] + 60.0)
+    assert "rewards" not in shown["ppo_sp+h_proxy"]["seat0"]
+    text = page.read_text()
+    assert "The agent: `ppo_sp_settings_2019_conv`" in text
+    assert f"| {recipe['mean_of_seats']['mean'] + 60.0:.1f} [" in text.split("### PPO_SP+H_proxy")[1].split("###")[0]
+    kept = cli.main(args)["layouts"]["random0"]["ppo_sp+h_proxy"]  # a later run without the flag keeps the choice
+    assert kept["mean_of_seats"]["mean"] == shown["ppo_sp+h_proxy"]["mean_of_seats"]["mean"]
+    with pytest.raises(SystemExit):
+        cli.main([*args, "--headline-ppo-sp", "ppo_sp_conv"])
+    error = capsys.readouterr().err
+    assert "unknown PPO_SP agent 'ppo_sp_conv'" in error and "'ppo_sp_settings_2019_conv'" in error
+
+
 def test_the_cli_lists_how_far_a_killed_self_play_run_got(tmp_path, capsys):
     from stable_baselines3 import PPO
 

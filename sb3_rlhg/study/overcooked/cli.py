@@ -8,6 +8,7 @@ difference switched; PPO_BC, PPO_SP and PPO_Hp trained and scored with H_proxy; 
     .venv/bin/python scripts/overcooked_benchmark.py --methods ppo_bc --seeds 0 1 2 --layout random0
     .venv/bin/python scripts/overcooked_benchmark.py --list | grep "^training.to do" | cut -f3 | xargs -P2 -d"\n" -I{} sh -c {}
     .venv/bin/python scripts/overcooked_benchmark.py --methods ppo_bc --commit-pi0  # seed 0's PPO_BC as each pi_0
+    .venv/bin/python scripts/overcooked_benchmark.py --page-only --headline-ppo-sp ppo_sp_settings_2019_conv
 
 A job is one variant on one layout: ``--games`` games with BC as player 0 and as many with BC as player 1. Each
 finished job is written to ``--out`` at once (atomically), with its games' rewards, and is not played again (a
@@ -16,7 +17,8 @@ killed run resumes; ``--force`` replays). The PPO jobs (:mod:`sb3_rlhg.study.ove
 (``self_play.RESUME``) to the model it would have had; ``--backend ray`` runs them as Ray tasks. The variant
 ``as_2019`` fills the JSON's ``layouts``
 (``layouts.<layout>.bc+h_proxy.seat0|seat1 = {"mean", "ci", "seeds", "games"}``); every variant is kept under
-``variants``. The page (``--page``) shows 2019's cell, ours and the ratio with its 95 % CI for every cell.
+``variants``; the PPO cells are the recipe's, PPO_SP's those of the agent ``--headline-ppo-sp`` chose (kept in
+``--out``). The page (``--page``) shows 2019's cell, ours and the ratio with its 95 % CI for every cell.
 """
 
 from __future__ import annotations
@@ -35,6 +37,9 @@ from sb3_rlhg.study.overcooked.self_play import resume_samples
 
 LAYOUTS = tuple(reference.OLD_NAMES)
 HEADLINE = "as_2019"
+#: the PPO_SP agent whose cells the headline's ``ppo_sp+h_proxy`` shows unless ``--headline-ppo-sp`` chose another:
+#: ``ppo_sp`` (the recipe) or ``ppo_sp_<variant>`` (docs/overcooked_benchmark.md says how it is chosen)
+HEADLINE_PPO_SP = "ppo_sp"
 #: variant -> how its partners are built (``clones_dir`` None: the committed clones)
 VARIANTS: dict[str, dict[str, Any]] = {
     "as_2019": {
@@ -112,16 +117,19 @@ def human_entry(layout: str) -> dict[str, Any]:
     return {**out["first_400_steps_2019_filter"], "variants": out}
 
 
+def headline_cells(ppo_sp: str) -> dict[str, str]:
+    """The headline's PPO pairing -> the cell of ``ppo.layouts`` it shows: the recipe's, PPO_SP's from ``ppo_sp``."""
+    return {**{pairing: pairing for pairing in reference.PPO_H_PROXY}, "ppo_sp+h_proxy": f"{ppo_sp}+h_proxy"}
+
+
 def finish(results: dict[str, Any]) -> dict[str, Any]:
-    """Fill the derived parts: ``layouts`` (the headline, with the PPO cells of ``ppo``) and ``seed_spread``."""
+    """Fill the derived parts: ``layouts`` (the headline, with the PPO cells of ``ppo``: the recipe's, PPO_SP's from
+    ``headline_ppo_sp``) and ``seed_spread``."""
     results["layouts"] = headline(results)
+    shows = {name: pairing for pairing, name in headline_cells(results.setdefault("headline_ppo_sp", HEADLINE_PPO_SP)).items()}
     for layout, cells in results.get("ppo", {}).get("layouts", {}).items():
         results["layouts"].setdefault(layout, {}).update(
-            {
-                pairing: {seat: _strip(c) for seat, c in seats.items()}
-                for pairing, seats in cells.items()
-                if pairing in reference.PPO_H_PROXY  # the headline: the benchmark's own recipe, not its variants
-            }
+            {shows[name]: {seat: _strip(c) for seat, c in seats.items()} for name, seats in cells.items() if name in shows}
         )
     spread = seed_spread(results)
     if spread:
@@ -221,6 +229,13 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         "--extend", type=int, default=0, metavar="STEPS", help="continue the chosen PPO_BC/PPO_Hp runs for STEPS more steps"
     )
     parser.add_argument("--commit-pi0", action="store_true", help="commit seed 0's PPO_BC of each layout as its pi_0")
+    parser.add_argument(
+        "--headline-ppo-sp",
+        default=None,
+        metavar="AGENT",
+        help=f"the PPO_SP agent the table shows from now on: 'ppo_sp' (the recipe) or 'ppo_sp_<variant>' "
+        f"(default: the one --out names, else {HEADLINE_PPO_SP!r})",
+    )
     parser.add_argument("--backend", choices=("local", "ray"), default="local", help="run the PPO jobs here or on Ray")
     parser.add_argument("--ray-address", default=None, help="a running Ray cluster ('auto'); default: a local one")
     args = parser.parse_args(argv)
@@ -253,7 +268,13 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     from sb3_rlhg.files import write_json_atomic
     from sb3_rlhg.study.overcooked.page import write_page
 
+    agents = ["ppo_sp", *(f"ppo_sp_{name}" for name in training.VARIANTS)]
+    if args.headline_ppo_sp is not None and args.headline_ppo_sp not in agents:
+        parser.error(f"unknown PPO_SP agent {args.headline_ppo_sp!r} for --headline-ppo-sp: expected one of {agents}")
+
     results = load_results(args.out)
+    if args.headline_ppo_sp is not None:
+        results["headline_ppo_sp"] = args.headline_ppo_sp
     for other in args.merge:
         merge(results, load_results(other))
     if args.merge:

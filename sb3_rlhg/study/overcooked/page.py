@@ -145,9 +145,10 @@ def _meets(ratio: float, bounds: tuple[float | None, float | None]) -> str:
 
 
 def ppo_tables(results: dict[str, Any]) -> list[str]:
-    cells = results.get("ppo", {}).get("layouts", {})
-    if not cells:
+    if not results.get("ppo", {}).get("layouts"):
         return []
+    cells = results.get("layouts", {})  # the headline: the recipe's PPO cells, PPO_SP's from ``headline_ppo_sp``
+    ppo_sp = results.get("headline_ppo_sp", "ppo_sp")
     lines = [
         "## PPO agents with H_proxy",
         "",
@@ -162,9 +163,10 @@ def ppo_tables(results: dict[str, Any]) -> list[str]:
         rows = [r for r in reference.OLD_NAMES if pairing in cells.get(r, {})]
         if not rows:
             continue
+        lines += [f"### {name}", ""]
+        if pairing == "ppo_sp+h_proxy" and ppo_sp != "ppo_sp":
+            lines += [f"The agent: `{ppo_sp}` (its variant in the variants table below), not the recipe's.", ""]
         lines += [
-            f"### {name}",
-            "",
             "| layout | seeds | 2019 seat0 / seat1 | ours seat0 | ours seat1 | ratio seat0 | ratio seat1 "
             "| 2019 mean of seats | ours mean of seats | ratio (95 % CI) | target met |",
             "|---|---|---|---|---|---|---|---|---|---|---|",
