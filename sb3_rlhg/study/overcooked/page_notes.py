@@ -148,7 +148,8 @@ Read in human_aware_rl (master: `ppo/ppo.py`'s defaults, `experiments/ppo_{bc,sp
     delivered its first soups at about 2.1M samples and plateaued from 4M on (8.2 soups a game, last quarter +1.9 %
     on the one before). With itself it makes 167.0 (1.37x 2019's SP+SP); with H_proxy 24.2 / 24.8, mean 24.5, 0.78x
     2019's 31.5: just outside 20 %, where the 3M runs made 0.05x and 0.17x. One seed, so no CI over training seeds.
-    On random3 the miss is mostly the steps; the conv net (below) lands 1.21x at its best checkpoint, 0.86x final.
+    On random3 the miss is mostly the steps; the conv net (below) lands 0.93x over three seeds at its best checkpoint
+    (seed 0 alone 1.21x), 0.91x at the final models.
   - `settings_2019` at 2019's steps on all five layouts (2026-12-24), seed 0, and seed 1 on cramped_room and
     asymmetric_advantages: the same command with each layout's
     2019 PPO_SP game steps as samples ×2 (`--layout <layout> --steps <2 × 2019's> --train-variant settings_2019
@@ -189,8 +190,8 @@ Read in human_aware_rl (master: `ppo/ppo.py`'s defaults, `experiments/ppo_{bc,sp
     seeing its features), and is scored from its best checkpoint too. The same commands as the item above with
     `--train-variant settings_2019_best` (or `settings_2019_conv`), scored into `runs/sp_2019_best.json`; cells in
     `results/overcooked_benchmark_sp_2019_steps.json`. Seed 0 of every layout and seed 1 of
-    asymmetric_advantages and cramped_room; the conv net, seed 0 on every layout and seeds 1 and 2 on cramped_room and
-    random0; two or three runs at a time, one torch thread each, load average 2-3.
+    asymmetric_advantages and cramped_room; the conv net, seed 0 on every layout and seeds 1 and 2 on cramped_room,
+    random0 and random3; two or three runs at a time, one torch thread each, load average 2-3.
 
     | layout | agent | best at (samples, per seed) | seat0/seat1 | mean of seats | ratio | within 20 % | final's | SP+SP |
     |---|---|---|---|---|---|---|---|---|
@@ -203,7 +204,7 @@ Read in human_aware_rl (master: `ppo/ppo.py`'s defaults, `experiments/ppo_{bc,sp
     | random0 | MLP | 13.4M | 43.2/34.8 | 39.0 [34.8, 43.4] | 1.28 [0.95, 1.88] | above | 1.31 | 2.09 |
     | random0 | conv | 11.5M, 14.5M, 10.2M | 6.7/47.7 | 27.2 [20.8, 32.4] | 0.89 [0.61, 1.34] | yes | 1.16 | 1.31 |
     | random3 | MLP | 14.6M | 20.8/25.0 | 22.9 [20.4, 25.4] | 0.73 [0.62, 0.85] | below | 0.78 | 1.34 |
-    | random3 | conv | 12.4M | 37.0/39.2 | 38.1 [35.4, 40.8] | 1.21 [1.06, 1.40] | above | 0.86 | 1.48 |
+    | random3 | conv | 12.4M, 13.3M, 14.0M | 32.3/26.3 | 29.3 [18.2, 37.8] | 0.93 [0.59, 1.24] | yes | 0.91 | 1.48 |
 
     Ratios to 2019's cells (95 % CI: seeds, then games, and 2019's seeds). "final's" is the ratio of the same
     run's last model on the same games (the cells `..._final+h_proxy`; for the MLP they are the `settings_2019`
@@ -246,8 +247,8 @@ Read in human_aware_rl (master: `ppo/ppo.py`'s defaults, `experiments/ppo_{bc,sp
     five-seed mean in 10, 10, 8, 8 and 10 of the 10 triples (probability about 0.96 of 4 of 5). The target can be
     judged on three seeds a layout, not on one: one seed of 2019's full protocol misses it about half the time.
 
-    Three seeds of the conv net on cramped_room and random0 (2026-12-24; cramped_room's seeds 1 and 2 resumed once
-    from their resume files; scored with `--seeds 0 1 2`, collect only). cramped_room: best checkpoints at 6.9M,
+    Three seeds of the conv net on cramped_room, random0 and random3 (2026-12-24; cramped_room's seeds 1 and 2
+    resumed once from their resume files; scored with `--seeds 0 1 2`, collect only). cramped_room: best checkpoints at 6.9M,
     10.0M and 10.0M samples score 86.0, 103.9 and 114.1 with H_proxy (mean of seats), 101.3 [86.7, 113.4] over the
     three, 0.97 [0.83, 1.12] of 2019's 104.0; their final models 107.9, 102.6 and 104.4 (1.01). With itself each
     makes 238-242 (1.21x 2019's SP+SP). random0: best checkpoints at 11.5M, 14.5M and 10.2M score 20.5, 30.4 and
@@ -258,16 +259,26 @@ Read in human_aware_rl (master: `ppo/ppo.py`'s defaults, `experiments/ppo_{bc,sp
     within 20 % over three seeds, at the best checkpoint and at the final model. Seed 1 of random0 had not plateaued
     (last quarter +3.3 %; seeds 0 and 2 -0.9 % and -1.5 %). Training: cramped_room 3,672 s and 3,735 s a run (12M
     samples; each includes about 18 minutes of being paused, so about 2,600-2,650 s of training), random0 3,953 s
-    and 4,509 s (15M), two at a time, one torch thread each, load average 2.0-2.4.
+    and 4,509 s (15M), two at a time, one torch thread each, load average 2.0-2.4. random3 (seeds 1 and 2 stopped and
+    resumed from their resume files twice): best checkpoints at 12.4M, 13.3M and 14.0M samples score 38.1,
+    17.9 and 31.9 with H_proxy, 29.3 [18.2, 37.8] over the three, 0.93 [0.59, 1.24] of 2019's 31.5; their final
+    models 27.0, 28.9 and 30.1 (0.91 [0.79, 1.05]); with itself 180-182 (1.48x). Here seed 0 was the highest of
+    the three, and seed 1's best checkpoint the lowest (17.9, its seat 1 11.2) while its final model, 2.7M samples
+    later with the same self-play (8.5 soups a game in both quarters), made 28.9: on random3 as on random0 the
+    checkpoint 2019's rule picks moves one seed's score by more than the seeds differ at their final models
+    (27.0-30.1). All three plateaued (last quarter +1.7 %, +0.5 %, +1.1 %). Training 7,289 s, 7,929 s and 7,631 s
+    a run (16M samples); seeds 1 and 2 include up to 19 minutes of being paused and, up to 17:52 UTC, the old
+    one-game-at-a-time evaluation (below).
 
-    Under way: seeds 1 and 2 of the conv net on the three other layouts (`--seeds 1 2`, two runs at a time; `--list`
-    says how far a stopped one got). From 2026-12-24 17:40 UTC the runs that start or resume play self-play's
-    periodic evaluation (16 games every 100k samples) all at once, one forward pass a step for every game and seat
-    (`pairings.play_self_play_games`: the same seeds and draws as one game at a time, checked action for action in
-    the tests and game for game on the committed SP+SP cells of random0's conv run and coordination_ring's MLP run);
-    that evaluation took about a fifth of a conv run's time (py-spy on a random3 run), so those runs' `seconds` are
-    not comparable with the runs before. With three seeds where they have finished and seed 0 elsewhere, the conv net's
-    best checkpoint is within 20 % on 3 of 5 (cramped_room, random0, asymmetric_advantages). Defined and not yet
+    Under way: seeds 1 and 2 of the conv net on asymmetric_advantages and coordination_ring (`--seeds 1 2`, two
+    runs at a time; `--list` says how far a stopped one got). From 2026-12-24 17:40 UTC the runs that start or
+    resume play self-play's periodic evaluation (16 games every 100k samples) all at once, one forward pass a step
+    for every game and seat (`pairings.play_self_play_games`: the same seeds and draws as one game at a time,
+    checked action for action in the tests and game for game on the committed SP+SP cells of random0's conv run and
+    coordination_ring's MLP run); that evaluation took about a fifth of a conv run's time (py-spy on a random3 run),
+    so those runs' `seconds` are not comparable with the runs before. With three seeds where they have finished and
+    seed 0 elsewhere, the conv net's best checkpoint is within 20 % on 4 of 5 (cramped_room, random0 and random3
+    over three seeds, asymmetric_advantages on seed 0); coordination_ring (seed 0: 0.57) is out. Defined and not yet
     run: `settings_2019_ppo`, the conv net and best checkpoint
     with 2019's self-play PPO hyperparameters (item 5: 12,000 game steps an update, 8 epochs, minibatches of 2,000
     game steps, each layout's learning rate and value coefficient, lambda 0.98, clip 0.05, gradient norm 0.1), the
