@@ -62,10 +62,11 @@ def test_games_are_reproducible_and_the_statistics_bracket_the_mean():
 
 
 def test_self_play_games_played_at_once_take_the_same_actions_as_one_game_at_a_time(monkeypatch):
+    from sb3_rlhg.study.runs import PRETRAINED_DIR
     from wrappers.overcooked.env import OvercookedParallelEnv
     from wrappers.partners.policy import PolicyPartner
 
-    policy = PolicyPartner.load("zoo_configs/pretrained/rlhg-Overcooked-cramped_room-v0.zip").policy
+    policy = PolicyPartner.load(str(PRETRAINED_DIR / "rlhg-Overcooked-cramped_room-v0.zip")).policy
     actions: dict[int, list] = {}  # each env's actions, envs in the order they first stepped
     step = OvercookedParallelEnv.step
 
