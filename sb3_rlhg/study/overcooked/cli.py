@@ -117,16 +117,14 @@ def human_entry(layout: str) -> dict[str, Any]:
     return {**out["first_400_steps_2019_filter"], "variants": out}
 
 
-def headline_cells(ppo_sp: str) -> dict[str, str]:
-    """The headline's PPO pairing -> the cell of ``ppo.layouts`` it shows: the recipe's, PPO_SP's from ``ppo_sp``."""
-    return {**{pairing: pairing for pairing in reference.PPO_H_PROXY}, "ppo_sp+h_proxy": f"{ppo_sp}+h_proxy"}
-
-
 def finish(results: dict[str, Any]) -> dict[str, Any]:
     """Fill the derived parts: ``layouts`` (the headline, with the PPO cells of ``ppo``: the recipe's, PPO_SP's from
     ``headline_ppo_sp``) and ``seed_spread``."""
     results["layouts"] = headline(results)
-    shows = {name: pairing for pairing, name in headline_cells(results.setdefault("headline_ppo_sp", HEADLINE_PPO_SP)).items()}
+    ppo_sp = results.setdefault("headline_ppo_sp", HEADLINE_PPO_SP)
+    # a cell of ``ppo.layouts`` -> the headline's pairing it fills
+    shows = {pairing: pairing for pairing in reference.PPO_H_PROXY if pairing != "ppo_sp+h_proxy"}
+    shows[f"{ppo_sp}+h_proxy"] = "ppo_sp+h_proxy"
     for layout, cells in results.get("ppo", {}).get("layouts", {}).items():
         results["layouts"].setdefault(layout, {}).update(
             {shows[name]: {seat: _strip(c) for seat, c in seats.items()} for name, seats in cells.items() if name in shows}

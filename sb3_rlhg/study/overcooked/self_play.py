@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from sb3_rlhg.files import atomic_open, save_model_atomic, write_json_atomic
+from sb3_rlhg.study.overcooked.pairings import play_self_play_games
 
 if TYPE_CHECKING:
     from sb3_rlhg.study.overcooked.training import TrainJob
@@ -60,14 +61,6 @@ def self_play_settings(config: pathlib.Path, layout: str, variant: dict | None =
     params.update((variant or {}).get("params", {}))
     params.update((variant or {}).get("layout_params", {}).get(layout, {}))
     return params, (variant or {}).get("slots", slots)
-
-
-def self_play_games(policy: object, layout: str, games: int, seed: int, observation: str = "featurized") -> np.ndarray:
-    """``games`` games of ``policy`` (sampling, seeing ``observation``) with itself; the team's reward per game (20 a
-    soup)."""
-    from sb3_rlhg.study.overcooked.pairings import play_self_play_games
-
-    return play_self_play_games(policy, layout, games, seed, observation=observation)
 
 
 def observation(variant: dict | None) -> str:
@@ -190,7 +183,7 @@ def train_self_play(
     class Evaluate(BaseCallback):
         def _on_step(self) -> bool:
             seed = 50_000 + 1_000 * len(timesteps) + job.seed
-            results.append(self_play_games(model.policy, job.layout, job.eval_episodes, seed, seen) / 20.0)
+            results.append(play_self_play_games(model.policy, job.layout, job.eval_episodes, seed, observation=seen) / 20.0)
             timesteps.append(model.num_timesteps)
             with open(folder / "train.log", "a") as log:  # the zoo runs' train.log has the same line
                 print(f"Eval num_timesteps={model.num_timesteps}, self-play soups={results[-1].mean():.2f}", file=log)
@@ -281,7 +274,9 @@ def evaluate_self_play(job: TrainJob, out: pathlib.Path) -> dict | None:
     folder = job.folder(out)
     policy = PPO.load(folder / json.loads((folder / RUN_RECORD).read_text())["model"], device="cpu").policy
     seen = observation(VARIANTS.get(job.variant))
-    entry: dict = {"rewards": self_play_games(policy, job.layout, job.games, 20_000 + job.seed, seen).tolist()}
+    entry: dict = {
+        "rewards": play_self_play_games(policy, job.layout, job.games, 20_000 + job.seed, observation=seen).tolist()
+    }
     entry["seconds"] = round(time.time() - start, 1)
     write_json_atomic(path, entry)
     return entry
